@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(edwards VERSION 0.1.0 LANGUAGES CXX)
+
+# Reproducibility (docs/architecture.md): no -ffast-math, no -march=native.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(EDWARDS_WERROR "Treat warnings as errors (scripts/test and CI turn this on)" OFF)
+option(EDWARDS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(EDWARDS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+add_library(edwards_warnings INTERFACE)
+target_compile_options(edwards_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast)
+if(EDWARDS_WERROR)
+  target_compile_options(edwards_warnings INTERFACE -Werror)
+endif()
+
+find_package(Eigen3 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Boost REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The version string stored with every run (scene, seed, code version).
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE EDWARDS_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT EDWARDS_GIT_DESCRIBE)
+  set(EDWARDS_GIT_DESCRIBE "unknown")
+endif()
+set(EDWARDS_VERSION_STRING "${PROJECT_VERSION}+${EDWARDS_GIT_DESCRIBE}")
+
+add_subdirectory(engine)
+add_subdirectory(client)
+if(EDWARDS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(EDWARDS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

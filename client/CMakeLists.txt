@@ -1,0 +1,8 @@
+# `edwards`, the command line. One file per subcommand group.
+file(GLOB EDWARDS_CLIENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(edwards ${EDWARDS_CLIENT_SOURCES})
+target_link_libraries(edwards PRIVATE edwards_engine CLI11::CLI11 edwards_warnings)
+if(TARGET edwards_analysis)
+  target_link_libraries(edwards PRIVATE edwards_analysis)
+  target_compile_definitions(edwards PRIVATE EDWARDS_HAVE_ANALYSIS=1)
+endif()

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "engine/geometry/vec2.h"
+
+namespace edwards {
+
+// What the narrow phase keeps per pair between steps to find the answer fast (closest-feature
+// warm start in the spirit of Lin-Canny). It never changes the result, only the work done:
+// convex_overlap gives the same numbers with a fresh cache.
+struct OverlapCache {
+  // Last separating axis: an edge index of p (axis_of_p) or of q, or -1 if none known.
+  std::int16_t separating_edge = -1;
+  bool axis_of_p = true;
+};
+
+// The overlap of two convex polygons as the contact law needs it (paper, "Simulation method").
+struct Overlap {
+  // Area A of the overlap polygon; 0 when the polygons are apart or merely touch.
+  double area = 0.0;
+  // The two points where the boundaries cross: the contact line is c1-c2, the contact point its
+  // midpoint. When the boundaries cross at more than two points (deep, unphysical overlaps),
+  // these are the two crossings farthest apart.
+  Vec2 c1;
+  Vec2 c2;
+  // Number of boundary crossings found (0 when apart or when one polygon contains the other).
+  int crossings = 0;
+  // True if one polygon lies wholly inside the other (area > 0 but no crossing): an error in
+  // the scene, reported by the caller, never turned into a force.
+  bool contained = false;
+};
+
+// Overlap of convex polygons p and q, both counter-clockwise (world coordinates).
+Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache);
+
+// The same without a warm start.
+Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q);
+
+}  // namespace edwards

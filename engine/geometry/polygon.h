@@ -1,0 +1,32 @@
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "engine/geometry/vec2.h"
+
+namespace edwards {
+
+// Vertices of a regular polygon with `sides` >= 3 and circumradius `circumradius` > 0, centred
+// at the origin, counter-clockwise, vertex 0 on the +x axis (paper-notes decision 8).
+std::vector<Vec2> regular_polygon(int sides, double circumradius);
+
+// Signed area (positive for counter-clockwise vertices), by the shoelace formula taken
+// relative to the first vertex so that small polygons far from the origin keep their digits.
+double polygon_area(std::span<const Vec2> vertices);
+
+// Centroid of the polygon's area.
+Vec2 polygon_centroid(std::span<const Vec2> vertices);
+
+// Moment of inertia about the centroid of a uniform plate of areal density `density` (kg/m^2).
+double polygon_inertia(std::span<const Vec2> vertices, double density);
+
+// Moment of inertia of a regular n-gon of mass m and circumradius R about its centre:
+// J = m R^2 (1 + 2 cos^2(pi/n)) / 6 (paper-notes).
+double regular_polygon_inertia(int sides, double circumradius, double mass);
+
+// True if the vertices form a strictly convex polygon in counter-clockwise order
+// (no three consecutive vertices collinear, no repeated vertex).
+bool is_convex_ccw(std::span<const Vec2> vertices);
+
+}  // namespace edwards

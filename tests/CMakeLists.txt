@@ -1,0 +1,34 @@
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+
+# Fast unit and physics tests: every tests/unit/*.cpp goes into one binary.
+file(GLOB EDWARDS_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(edwards_unit_tests ${EDWARDS_UNIT_TESTS})
+target_link_libraries(edwards_unit_tests PRIVATE edwards_engine GTest::gtest_main GTest::gmock Boost::boost
+                      edwards_warnings)
+if(TARGET edwards_analysis)
+  target_link_libraries(edwards_unit_tests PRIVATE edwards_analysis)
+endif()
+target_compile_definitions(edwards_unit_tests PRIVATE
+                           EDWARDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           EDWARDS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+gtest_discover_tests(edwards_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
+
+# Long physics runs, excluded from scripts/test: run them with `ctest -L long`.
+file(GLOB EDWARDS_LONG_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/long/*.cpp)
+if(EDWARDS_LONG_TESTS)
+  add_executable(edwards_long_tests ${EDWARDS_LONG_TESTS})
+  target_link_libraries(edwards_long_tests PRIVATE edwards_engine GTest::gtest_main edwards_warnings)
+  target_compile_definitions(edwards_long_tests PRIVATE
+                             EDWARDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             EDWARDS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  gtest_discover_tests(edwards_long_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS long TIMEOUT 3600)
+endif()
+
+# Command-line tests: scripts in tests/cli/*.sh run against build/bin.
+file(GLOB EDWARDS_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${EDWARDS_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name} COMMAND bash ${script} ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.${name} PROPERTIES LABELS cli)
+endforeach()
