@@ -1,0 +1,114 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/geometry/vec2.h"
+
+namespace edwards {
+
+// A problem in a scene, naming the offending key by its JSON path ("protocol.pulse_accel",
+// "grains[1].circumradius"). Every input error of the engine is one of these.
+class SceneError : public std::runtime_error {
+ public:
+  SceneError(std::string field, const std::string& message)
+      : std::runtime_error(field + ": " + message), field_(std::move(field)) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+// Walls left, right and bottom (inner width `width`, floor at y = 0, left wall at x = 0) and
+// an optional lid at y = `height`.
+struct BoxSpec {
+  double width = 0.48;
+  std::optional<double> height;  // lid; absent = open box
+  double wall_height = 2.0;      // side walls of an open box
+  double wall_thickness = 0.05;
+};
+
+// A group of grains placed by the engine from the seed (loose random packing above the floor).
+struct GrainGroup {
+  int count = 0;
+  int sides = 10;
+  double circumradius = 0.0;
+};
+
+// A grain placed exactly.
+struct BodySpec {
+  int sides = 10;
+  double circumradius = 0.0;
+  Vec2 position;
+  double angle = 0.0;  // radians; angle 0 puts a vertex on the +x axis
+  Vec2 velocity;
+  double omega = 0.0;
+};
+
+struct MaterialSpec {
+  double young_modulus = 1000.0;  // 2D Young's modulus E, N/m
+  double friction = 0.6;          // Coulomb coefficient mu
+  double damping = 0.5;           // normal dissipation strength gamma
+  double density = 1.0;           // areal density, kg/m^2
+};
+
+enum class ProtocolKind { kNone, kNegativeG, kRotatingG };
+enum class SettleMode { kFixed, kAdaptive };
+enum class IntegratorKind { kGear6, kVerlet };
+
+struct ProtocolSpec {
+  ProtocolKind kind = ProtocolKind::kNone;
+  double duration = 0.0;        // none: plain integration time, s
+  double pulse_accel = 0.0;     // negative_g: upward acceleration during the pulse, m/s^2
+  double pulse_duration = 0.1;  // negative_g: s
+  double period = 3.0;          // negative_g: s
+  double omega = 0.0;           // rotating_g: rad/s (from `omega` or 2 pi `frequency`)
+  double rest = 3.0;            // rotating_g: s at rest after each turn
+  int taps = 0;                 // negative_g, rotating_g
+  SettleMode settle = SettleMode::kFixed;
+};
+
+struct TestVolume {
+  double x = 0.0;  // lower-left corner
+  double y = 0.0;
+  double size = 0.0;  // edge of the square
+};
+
+struct MeasureSpec {
+  std::optional<TestVolume> test_volume;  // absent: the default square (see interfaces.md)
+  bool stress = false;
+  bool segregation = false;
+};
+
+struct Scene {
+  std::string name = "scene";
+  std::uint64_t seed = 1;
+  std::optional<BoxSpec> box;
+  std::vector<GrainGroup> grains;
+  std::vector<BodySpec> bodies;
+  MaterialSpec material;
+  double time_step = 5e-5;
+  IntegratorKind integrator = IntegratorKind::kGear6;
+  Vec2 gravity{0.0, -9.81};
+  ProtocolSpec protocol;
+  MeasureSpec measure;
+  int checkpoint_every = 10;
+  nlohmann::json source;  // the scene as given, stored with every run
+};
+
+// Parses and validates a scene (format in shared/interfaces.md). Strict: an unknown key, a
+// wrong type, a missing required key or a value out of range throws SceneError naming the key.
+Scene parse_scene(const nlohmann::json& j);
+
+// Reads a scene file: JSON syntax errors become SceneError with field "" and the position.
+Scene load_scene_file(const std::string& path);
+
+// Number of grains the scene will have: bodies plus the grains of every group.
+int total_grain_count(const Scene& scene);
+
+}  // namespace edwards
