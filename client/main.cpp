@@ -3,15 +3,14 @@
 
 #include <cstdio>
 
+#include "client/commands.h"
 #include "engine/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"edwards: tapped 2D polygon packings and their Edwards statistics"};
   app.set_version_flag("--version", edwards::version_string());
-  app.require_subcommand(0, 1);
+  app.require_subcommand(1);
+  edwards::cli::add_run_command(app);
   CLI11_PARSE(app, argc, argv);
-  if (app.get_subcommands().empty()) {
-    std::puts(app.help().c_str());
-  }
   return 0;
 }

@@ -1,0 +1,160 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/dynamics/broad_phase.h"
+#include "engine/dynamics/contact_law.h"
+#include "engine/dynamics/integrator.h"
+#include "engine/geometry/overlap.h"
+#include "engine/geometry/vec2.h"
+
+namespace edwards {
+
+// A run that cannot go on: unstable integration, grains inside each other, a grain out of the
+// box. The message names the bodies and the time.
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A grain shape: convex polygon in body coordinates, centroid at the origin.
+struct GrainShape {
+  int sides = 0;
+  double circumradius = 0.0;  // r of the contact law (largest vertex distance from the centroid)
+  double area = 0.0;
+  double mass = 0.0;
+  double inertia = 0.0;       // about the centroid
+  double shortest_edge = 0.0;
+  std::vector<Vec2> vertices;
+};
+
+// A wall: a fixed rectangle of infinite mass.
+struct Wall {
+  std::array<Vec2, 4> vertices;  // counter-clockwise
+  Vec2 centre;
+  Aabb box;
+};
+
+// One candidate pair of the broad phase and, while the two touch, their contact.
+struct ContactRecord {
+  BodyPair pair;
+  ContactHistory history;
+  OverlapCache cache;
+  bool touching = false;
+  // Of the last force evaluation, for measurements and snapshots:
+  double overlap_area = 0.0;
+  Vec2 point;   // contact point s, midpoint of c1 c2
+  Vec2 normal;  // unit, from i to j
+  ContactForce force;
+};
+
+struct WorldConfig {
+  ContactMaterial material;
+  double density = 1.0;  // areal, kg/m^2
+  double time_step = 5e-5;
+  IntegratorKind integrator = IntegratorKind::kGear6;
+  // Fat-box margin of the broad phase as a fraction of the smallest circumradius.
+  double broad_phase_margin_fraction = 0.1;
+  // Largest overlap area, as a fraction of the smaller grain's area, before the run is stopped.
+  double max_overlap_fraction = 0.2;
+};
+
+// The region a grain must stay in; a grain whose centre leaves it stops the run.
+struct Container {
+  double min_x = 0.0;
+  double max_x = 0.0;
+  double min_y = 0.0;
+  double max_y = 0.0;
+};
+
+// Grains, walls and their contacts, advanced by the contact law of the paper and the chosen
+// integrator. Coordinates of body i: x = r[0][i], y = r[0][n + i], angle = r[0][2n + i].
+class World {
+ public:
+  explicit World(const WorldConfig& config);
+
+  // Returns the index of a shape for a regular polygon (shared between bodies).
+  int add_regular_shape(int sides, double circumradius);
+  void add_wall(Vec2 lower_left, Vec2 upper_right);
+  void set_container(const Container& container) { container_ = container; }
+  // Adds a body; all bodies must be added before the first step.
+  int add_body(int shape, Vec2 position, double angle, Vec2 velocity, double angular_velocity);
+
+  // Advances by one time step under the uniform acceleration `gravity`.
+  void step(Vec2 gravity);
+
+  int body_count() const { return static_cast<int>(shape_of_body_.size()); }
+  double time() const { return time_; }
+  std::uint64_t step_count() const { return steps_; }
+  double time_step() const { return config_.time_step; }
+  const WorldConfig& config() const { return config_; }
+
+  Vec2 position(int i) const;
+  double angle(int i) const;
+  Vec2 velocity(int i) const;
+  double angular_velocity(int i) const;
+  const GrainShape& shape(int i) const { return shapes_[shape_of_body_[i]]; }
+  const std::vector<GrainShape>& shapes() const { return shapes_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  // Vertices of body i at its current (corrected) position.
+  void body_vertices(int i, std::vector<Vec2>& out) const;
+  double kinetic_energy() const;
+  const std::vector<ContactRecord>& contacts() const { return contacts_; }
+  int touching_contact_count() const;
+  std::uint64_t broad_phase_rebuilds() const { return broad_phase_.rebuild_count(); }
+
+  // Shortest contact time over the pair types present: the stiffest contact is face on face,
+  // stiffness E L / l with L the shorter edge, t_c = pi sqrt(m_perp l / (E L)).
+  struct ContactTime {
+    double seconds = 0.0;
+    std::string pair;  // which pair type, e.g. "sides=10 r=0.00636 on wall"
+  };
+  ContactTime shortest_contact_time() const;
+
+  // The full dynamic state, for checkpoints.
+  const IntegratorState& integrator_state() const { return state_; }
+
+ private:
+  void initialize(Vec2 gravity);
+  void update_vertices();
+  void update_contacts();
+  void compute_accelerations(Vec2 gravity);
+  void check_container() const;
+  [[noreturn]] void report_non_finite() const;
+  std::span<const Vec2> vertices_of(std::uint32_t i) const;
+
+  WorldConfig config_;
+  std::vector<GrainShape> shapes_;
+  std::vector<Wall> walls_;
+  std::optional<Container> container_;
+
+  // Per body.
+  std::vector<int> shape_of_body_;
+  std::vector<double> radius_;
+  std::vector<double> inverse_mass_;
+  std::vector<double> inverse_inertia_;
+  std::vector<double> radius2_over_inertia_;
+  std::vector<std::uint32_t> vertex_offset_;
+  std::vector<std::uint32_t> vertex_count_;
+  std::vector<Vec2> world_vertices_;
+
+  IntegratorState state_;
+  std::vector<double> velocity_;      // 3n, evaluated velocities
+  std::vector<double> acceleration_;  // 3n: force/mass + gravity, torque/J
+
+  BroadPhase broad_phase_;
+  std::vector<ContactRecord> contacts_;
+  std::vector<ContactRecord> contacts_scratch_;
+
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  bool initialized_ = false;
+};
+
+}  // namespace edwards

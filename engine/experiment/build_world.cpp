@@ -1,0 +1,84 @@
+#include "engine/experiment/build_world.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "engine/experiment/placement.h"
+#include "engine/experiment/random.h"
+
+namespace edwards {
+
+namespace {
+
+WorldConfig world_config(const Scene& scene) {
+  WorldConfig c;
+  c.material.young_modulus = scene.material.young_modulus;
+  c.material.friction = scene.material.friction;
+  c.material.damping = scene.material.damping;
+  c.density = scene.material.density;
+  c.time_step = scene.time_step;
+  c.integrator = scene.integrator;
+  return c;
+}
+
+void add_box(const BoxSpec& box, World& world) {
+  const double w = box.width;
+  const double t = box.wall_thickness;
+  const double side_top = box.height ? *box.height : box.wall_height;
+  world.add_wall({-t, -t}, {w + t, 0.0});           // floor
+  world.add_wall({-t, 0.0}, {0.0, side_top});       // left
+  world.add_wall({w, 0.0}, {w + t, side_top});      // right
+  if (box.height) world.add_wall({-t, *box.height}, {w + t, *box.height + t});  // lid
+  Container c;
+  c.min_x = 0.0;
+  c.max_x = w;
+  c.min_y = 0.0;
+  c.max_y = box.height ? *box.height : std::numeric_limits<double>::infinity();
+  world.set_container(c);
+}
+
+void check_time_step(const Scene& scene, const World& world) {
+  const World::ContactTime t = world.shortest_contact_time();
+  const double steps = t.seconds / scene.time_step;
+  if (steps < kMinStepsPerContact) {
+    std::ostringstream m;
+    m.precision(3);
+    m << "time step " << scene.time_step << " s resolves the shortest contact (" << t.pair
+      << ", t_c = " << t.seconds << " s) with only " << steps << " steps; use at most "
+      << t.seconds / kMinStepsPerContact << " s (" << kMinStepsPerContact
+      << " steps per contact)";
+    throw SceneError("time_step", m.str());
+  }
+}
+
+}  // namespace
+
+World build_world(const Scene& scene) {
+  World world(world_config(scene));
+  if (scene.box) add_box(*scene.box, world);
+  Random random(scene.seed);
+  std::vector<BodySpec> all = scene.bodies;
+  std::vector<BodySpec> placed = place_grains(scene, random);
+  all.insert(all.end(), placed.begin(), placed.end());
+  for (const BodySpec& b : all) {
+    const int shape = world.add_regular_shape(b.sides, b.circumradius);
+    world.add_body(shape, b.position, b.angle, b.velocity, b.omega);
+  }
+  check_time_step(scene, world);
+  return world;
+}
+
+TestVolume test_volume_of(const Scene& scene) {
+  if (scene.measure.test_volume) return *scene.measure.test_volume;
+  double diameter = 0.0;
+  for (const GrainGroup& g : scene.grains) diameter = std::max(diameter, 2.0 * g.circumradius);
+  for (const BodySpec& b : scene.bodies) diameter = std::max(diameter, 2.0 * b.circumradius);
+  const double width = scene.box ? scene.box->width : 0.0;
+  TestVolume v;
+  v.size = std::min(0.4, width - 4.0 * diameter);
+  v.x = 0.5 * (width - v.size);
+  v.y = 2.0 * diameter;
+  return v;
+}
+
+}  // namespace edwards

@@ -1,0 +1,81 @@
+// Order of convergence of the integrators on a smooth problem with an exact solution.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "engine/dynamics/integrator.h"
+
+namespace edwards {
+namespace {
+
+// Damped oscillator x'' = -w0^2 x - 2 zeta w0 x', x(0) = 1, x'(0) = 0: velocity-dependent
+// force, as in the contact law.
+constexpr double kW0 = 2.0;
+constexpr double kZeta = 0.1;
+
+double exact_position(double t) {
+  const double wd = kW0 * std::sqrt(1.0 - kZeta * kZeta);
+  return std::exp(-kZeta * kW0 * t) * (std::cos(wd * t) + kZeta * kW0 / wd * std::sin(wd * t));
+}
+
+double acceleration(double x, double v) { return -kW0 * kW0 * x - 2.0 * kZeta * kW0 * v; }
+
+double position_error(IntegratorKind kind, double dt, double t_end) {
+  IntegratorState s;
+  s.kind = kind;
+  s.time_step = dt;
+  s.resize(1);
+  s.r[0][0] = 1.0;
+  s.r[1][0] = 0.0;
+  std::vector<double> a{acceleration(1.0, 0.0)};
+  set_acceleration(s, a);
+  std::vector<double> v(1);
+  const auto steps = static_cast<int>(std::llround(t_end / dt));
+  for (int k = 0; k < steps; ++k) {
+    predict(s, v);
+    a[0] = acceleration(s.r[0][0], v[0]);
+    correct(s, a);
+  }
+  return std::abs(s.r[0][0] - exact_position(steps * dt));
+}
+
+double observed_order(IntegratorKind kind, double dt) {
+  const double t_end = 5.0;
+  return std::log2(position_error(kind, dt, t_end) / position_error(kind, dt / 2, t_end));
+}
+
+TEST(Integrator, Gear6ConvergesWithOrderAboutFive) {
+  // The starting values r3..r5 = 0 and the 3/16 corrector for velocity-dependent forces give a
+  // global order of about 5 (shared/paper-notes.md), measured between dt = 0.02 and 0.01.
+  const double order = observed_order(IntegratorKind::kGear6, 0.02);
+  EXPECT_GT(order, 3.5);
+  EXPECT_LT(order, 6.5);
+  // And it is far more accurate than Verlet at the same step.
+  EXPECT_LT(position_error(IntegratorKind::kGear6, 0.01, 5.0),
+            1e-3 * position_error(IntegratorKind::kVerlet, 0.01, 5.0));
+}
+
+TEST(Integrator, VerletConvergesWithOrderTwo) {
+  const double order = observed_order(IntegratorKind::kVerlet, 0.01);
+  EXPECT_NEAR(order, 2.0, 0.15);
+}
+
+TEST(Integrator, Gear6IntegratesConstantAccelerationExactly) {
+  // A parabola lies in the span of the Taylor predictor: free fall must be exact to round-off.
+  IntegratorState s;
+  s.time_step = 1e-3;
+  s.resize(1);
+  std::vector<double> a{-9.81};
+  set_acceleration(s, a);
+  std::vector<double> v(1);
+  for (int k = 0; k < 1000; ++k) {
+    predict(s, v);
+    correct(s, a);
+  }
+  EXPECT_NEAR(s.r[0][0], -0.5 * 9.81 * 1.0, 1e-12);
+  EXPECT_NEAR(s.r[1][0] / s.time_step, -9.81, 1e-11);
+}
+
+}  // namespace
+}  // namespace edwards

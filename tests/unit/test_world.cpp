@@ -1,0 +1,108 @@
+// Whole scenes: a pile settling, reproducibility, the time-step check.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/experiment/build_world.h"
+#include "engine/experiment/measurement.h"
+
+namespace edwards {
+namespace {
+
+Scene small_pile(int large, int small, double width) {
+  Scene s;
+  s.name = "small-pile";
+  s.seed = 7;
+  s.box = BoxSpec{};
+  s.box->width = width;
+  s.grains = {GrainGroup{large, 10, 0.009}, GrainGroup{small, 10, 0.00636}};
+  s.protocol.kind = ProtocolKind::kNone;
+  s.protocol.duration = 1.0;
+  return s;
+}
+
+TEST(Pile, AFewHundredGrainsSettleToRestInsideTheBox) {
+  const Scene scene = small_pile(90, 110, 0.2);
+  World w = build_world(scene);
+  ASSERT_EQ(w.body_count(), 200);
+  // 3 s: poured from the loose placement, the pile comes to rest. A grain leaving the box
+  // would stop the run with a SimulationError.
+  for (int k = 0; k < 60000; ++k) w.step(scene.gravity);
+  const double ke_per_grain = w.kinetic_energy() / w.body_count();
+  // At rest: less than the energy of a small grain moving at 1 mm/s.
+  EXPECT_LT(ke_per_grain, 0.5 * 1.2e-4 * 1e-6);
+  double top = 0.0;
+  for (int i = 0; i < w.body_count(); ++i) {
+    const Vec2 x = w.position(i);
+    EXPECT_GT(x.x, 0.0);
+    EXPECT_LT(x.x, 0.2);
+    EXPECT_GT(x.y, 0.0);
+    top = std::max(top, x.y);
+  }
+  // Grain area 0.0333 m^2 in a 0.2 m wide box at phi ~ 0.8: about 0.2 m high.
+  EXPECT_GT(top, 0.15);
+  EXPECT_LT(top, 0.26);
+  const VolumeFraction phi = measure_volume_fraction(w, TestVolume{0.04, 0.04, 0.12});
+  // Random bidisperse decagons pack at about 0.8 (the paper finds 0.81-0.82).
+  EXPECT_GT(phi.phi, 0.74);
+  EXPECT_LT(phi.phi, 0.88);
+  EXPECT_NEAR(phi.phi, 0.5 * (phi.phi_left + phi.phi_right), 1e-12);
+}
+
+TEST(Reproducibility, SameSceneAndSeedGiveTheSameStateBitForBit) {
+  const Scene scene = small_pile(20, 20, 0.12);
+  World a = build_world(scene);
+  World b = build_world(scene);
+  for (int k = 0; k < 3000; ++k) {
+    a.step(scene.gravity);
+    b.step(scene.gravity);
+  }
+  for (std::size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(a.integrator_state().r[k], b.integrator_state().r[k]) << "derivative " << k;
+  }
+  Scene other = scene;
+  other.seed = 8;
+  World c = build_world(other);
+  EXPECT_NE(a.integrator_state().r[0].size() > 0 ? c.position(0).x : 0.0, a.position(0).x);
+}
+
+TEST(TimeStep, ATooLargeStepIsRefusedNamingTimeStepAndTheStepThatWouldDo) {
+  Scene scene = small_pile(5, 5, 0.1);
+  scene.time_step = 2e-4;  // paper scene: t_c ~ 0.69 ms, 3.5 steps
+  try {
+    (void)build_world(scene);
+    FAIL() << "expected SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "time_step");
+    EXPECT_NE(std::string(e.what()).find("use at most 6.9"), std::string::npos) << e.what();
+  }
+  scene.time_step = 5e-5;  // the paper's: about 14 steps
+  EXPECT_NO_THROW((void)build_world(scene));
+  // Stiffer grains need a proportionally smaller step: E x 100 -> t_c / 10.
+  scene.material.young_modulus = 1e5;
+  EXPECT_THROW((void)build_world(scene), SceneError);
+  scene.time_step = 5e-6;
+  EXPECT_NO_THROW((void)build_world(scene));
+}
+
+TEST(Placement, GrainsStartApartAndNeedRoom) {
+  Scene scene = small_pile(300, 300, 0.2);
+  World w = build_world(scene);
+  std::vector<Vec2> vi;
+  for (int i = 0; i < w.body_count(); ++i) {
+    for (int j = i + 1; j < w.body_count(); ++j) {
+      const double reach = w.shape(i).circumradius + w.shape(j).circumradius;
+      EXPECT_GE(length(w.position(i) - w.position(j)), reach);
+    }
+  }
+  scene.box->height = 0.3;  // far too low a lid for 600 grains
+  try {
+    (void)build_world(scene);
+    FAIL() << "expected SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "grains");
+  }
+}
+
+}  // namespace
+}  // namespace edwards
