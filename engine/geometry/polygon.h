@@ -7,6 +7,10 @@
 
 namespace edwards {
 
+// Largest vertex count the narrow phase accepts (its work buffers live on the stack). Grains are
+// decagons and walls are rectangles, so this is far more than the scenes need.
+inline constexpr int kMaxPolygonVertices = 64;
+
 // Vertices of a regular polygon with `sides` >= 3 and circumradius `circumradius` > 0, centred
 // at the origin, counter-clockwise, vertex 0 on the +x axis (paper-notes decision 8).
 std::vector<Vec2> regular_polygon(int sides, double circumradius);
@@ -15,10 +19,12 @@ std::vector<Vec2> regular_polygon(int sides, double circumradius);
 // relative to the first vertex so that small polygons far from the origin keep their digits.
 double polygon_area(std::span<const Vec2> vertices);
 
-// Centroid of the polygon's area.
+// Centroid of the polygon's area. Throws std::invalid_argument for fewer than 3 vertices or a
+// zero area.
 Vec2 polygon_centroid(std::span<const Vec2> vertices);
 
 // Moment of inertia about the centroid of a uniform plate of areal density `density` (kg/m^2).
+// Positive whatever the orientation of the vertices. Same argument checks as the centroid.
 double polygon_inertia(std::span<const Vec2> vertices, double density);
 
 // Moment of inertia of a regular n-gon of mass m and circumradius R about its centre:

@@ -33,6 +33,8 @@ inline constexpr Vec2 perp(Vec2 a) { return {-a.y, a.x}; }
 inline double length(Vec2 a) { return std::hypot(a.x, a.y); }
 inline constexpr double length_squared(Vec2 a) { return a.x * a.x + a.y * a.y; }
 // a rotated by the angle whose cosine and sine are c and s.
-inline constexpr Vec2 rotate(Vec2 a, double c, double s) { return {c * a.x - s * a.y, s * a.x + c * a.y}; }
+inline constexpr Vec2 rotate(Vec2 a, double c, double s) {
+  return {c * a.x - s * a.y, s * a.x + c * a.y};
+}
 
 }  // namespace edwards
