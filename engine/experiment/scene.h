@@ -1,12 +1,14 @@
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "engine/geometry/vec2.h"
 
@@ -61,6 +63,11 @@ enum class ProtocolKind { kNone, kNegativeG, kRotatingG };
 enum class SettleMode { kFixed, kAdaptive };
 enum class IntegratorKind { kGear6, kVerlet };
 
+// The names these values have in a scene file ("negative_g", "adaptive", "gear6").
+std::string_view protocol_kind_name(ProtocolKind kind);
+std::string_view settle_mode_name(SettleMode mode);
+std::string_view integrator_name(IntegratorKind kind);
+
 struct ProtocolSpec {
   ProtocolKind kind = ProtocolKind::kNone;
   double duration = 0.0;        // none: plain integration time, s
@@ -107,6 +114,12 @@ Scene parse_scene(const nlohmann::json& j);
 
 // Reads a scene file: JSON syntax errors become SceneError with field "" and the position.
 Scene load_scene_file(const std::string& path);
+
+// Upper limit on total_grain_count; larger scenes are refused.
+inline constexpr int kMaxSceneGrains = 1'000'000;
+
+// Upper limit on the size of a scene file.
+inline constexpr std::size_t kMaxSceneFileBytes = std::size_t{16} << 20;
 
 // Number of grains the scene will have: bodies plus the grains of every group.
 int total_grain_count(const Scene& scene);
