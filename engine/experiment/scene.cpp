@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 
@@ -582,13 +583,30 @@ std::string without_exception_tag(const std::string& what) {
   return end == std::string::npos ? what : what.substr(end + 2);
 }
 
+// nlohmann keeps only the last of repeated keys; a strict reader must not drop one silently.
+json parse_without_duplicate_keys(const std::string& text, const std::string& path) {
+  std::vector<std::set<std::string>> open_objects;
+  const json::parser_callback_t check = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) open_objects.emplace_back();
+    if (event == json::parse_event_t::object_end) open_objects.pop_back();
+    if (event == json::parse_event_t::key) {
+      const std::string& key = parsed.get_ref<const std::string&>();
+      if (!open_objects.back().insert(key).second) {
+        fail("", path + ": duplicate key \"" + key + "\" in one object");
+      }
+    }
+    return true;
+  };
+  return json::parse(text, check);
+}
+
 }  // namespace
 
 Scene load_scene_file(const std::string& path) {
   const std::string text = read_file_text(path);
   json j;
   try {
-    j = json::parse(text);
+    j = parse_without_duplicate_keys(text, path);
   } catch (const json::parse_error& e) {
     fail("", path + ": JSON syntax error at byte " + std::to_string(e.byte) + ": " +
                  without_exception_tag(e.what()));

@@ -577,6 +577,23 @@ TEST_F(SceneFile, NumbersBeyondDoubleAreRejected) {
   }
 }
 
+TEST_F(SceneFile, DuplicateKeysAreRejected) {
+  write(R"({"box": {"width": 0.48, "width": 0.5}})");
+  try {
+    load_scene_file(path_);
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "");
+    EXPECT_NE(std::string(e.what()).find("duplicate key \"width\""), std::string::npos);
+  }
+  // The same key in different objects is fine.
+  json j = example_scene();
+  j["measure"]["test_volume"] = {{"x", 0.04}, {"y", 0.06}, {"size", 0.4}};
+  j["bodies"] = {{{"sides", 3}, {"circumradius", 0.01}, {"x", 0.1}, {"y", 0.5}},
+                 {{"sides", 3}, {"circumradius", 0.01}, {"x", 0.2}, {"y", 0.5}}};
+  EXPECT_NO_THROW(load_scene_file(write(j.dump())));
+}
+
 TEST_F(SceneFile, FilesOver16MiBAreRefused) {
   // Valid JSON of 16 MiB + 1 byte: refused by size, not by content.
   std::string text = example_scene().dump();
