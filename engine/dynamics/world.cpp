@@ -176,6 +176,42 @@ World::ContactTime World::shortest_contact_time() const {
   return best;
 }
 
+World::DampingRate World::largest_damping_rate(int contacts) const {
+  DampingRate best;
+  const ContactMaterial& m = config_.material;
+  const double k_t = m.tangential_stiffness();
+  auto name = [](const GrainShape& s) {
+    std::ostringstream o;
+    o << "sides=" << s.sides << " r=" << s.circumradius;
+    return o.str();
+  };
+  auto consider = [&](const GrainShape& body, const PairParameters& p, double edge,
+                      const std::string& partner) {
+    const double tangential = std::sqrt(k_t * p.tangential_mass);
+    const double normal = m.damping * std::sqrt(m.young_modulus * p.normal_mass) * edge /
+                          p.characteristic_length;
+    const double rotation = contacts * tangential * body.circumradius * body.circumradius /
+                            body.inertia;
+    const double translation = 0.5 * contacts * std::max(normal, tangential) / body.mass;
+    const double rate = std::max(rotation, translation);
+    if (rate > best.per_second) {
+      std::ostringstream o;
+      o << "a grain " << name(body) << " with " << contacts << " contacts on grains "
+        << partner << " (" << (rotation >= translation ? "rotation" : "translation") << ")";
+      best = DampingRate{rate, o.str()};
+    }
+  };
+  for (const GrainShape& a : shapes_) {
+    for (const GrainShape& b : shapes_) {
+      consider(a,
+               grain_pair_parameters(a.circumradius, a.mass, a.inertia, b.circumradius, b.mass,
+                                     b.inertia),
+               std::min(a.shortest_edge, b.shortest_edge), name(b));
+    }
+  }
+  return best;
+}
+
 std::span<const Vec2> World::vertices_of(std::uint32_t i) const {
   return {world_vertices_.data() + vertex_offset_[i], vertex_count_[i]};
 }

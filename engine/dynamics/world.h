@@ -117,6 +117,17 @@ class World {
   };
   ContactTime shortest_contact_time() const;
 
+  // Largest damping rate (1/s) that the contact law can put on one coordinate of one grain:
+  // the tangential dampers sqrt((2/7) E m_par) of `contacts` simultaneous contacts acting on
+  // its rotation (arm r, rate c r^2 / J) and the normal dampers gamma sqrt(E m_perp) L / l of
+  // half of them acting on its translation. An explicit integrator is stable only while
+  // rate x dt stays below its limit (kGear6DampingLimit, kVerletDampingLimit).
+  struct DampingRate {
+    double per_second = 0.0;
+    std::string what;
+  };
+  DampingRate largest_damping_rate(int contacts) const;
+
   // The full dynamic state, for checkpoints.
   const IntegratorState& integrator_state() const { return state_; }
 

@@ -49,6 +49,22 @@ void check_time_step(const Scene& scene, const World& world) {
       << " steps per contact)";
     throw SceneError("time_step", m.str());
   }
+  const World::DampingRate rate = world.largest_damping_rate(kStabilityContacts);
+  const bool gear = scene.integrator == IntegratorKind::kGear6;
+  const double limit = gear ? kGear6DampingLimit : kVerletDampingLimit;
+  if (rate.per_second * scene.time_step > limit) {
+    std::ostringstream m;
+    m.precision(3);
+    m << "time step " << scene.time_step << " s is unstable with integrator "
+      << (gear ? "gear6" : "verlet") << ": " << rate.what << " is damped at " << rate.per_second
+      << " 1/s, and " << (gear ? "gear6" : "verlet") << " damps stably only while rate x "
+      << "time_step < " << limit << "; use at most " << limit / rate.per_second << " s";
+    if (gear) {
+      m << ", or integrator \"verlet\" (stable up to " << kVerletDampingLimit / rate.per_second
+        << " s)";
+    }
+    throw SceneError("time_step", m.str());
+  }
 }
 
 }  // namespace

@@ -8,10 +8,18 @@ namespace edwards {
 // Fewest time steps per shortest contact that the engine accepts.
 inline constexpr double kMinStepsPerContact = 10.0;
 
+// Explicit integrators damp stably only while (damping rate) x dt stays below a limit, measured
+// on x'' = -lambda x' - w^2 x (docs/convergence.md): Gear6 (predict-evaluate-correct, 3/16)
+// 0.164 for small w dt, velocity Verlet 1.0.
+inline constexpr double kGear6DampingLimit = 0.164;
+inline constexpr double kVerletDampingLimit = 1.0;
+// Contacts per grain assumed in that check: a small grain caged by six neighbours.
+inline constexpr int kStabilityContacts = 6;
+
 // Builds the world of a scene: walls of the box, exactly placed bodies, then the grains placed
 // from the seed (body ids in that order). Refuses (SceneError "time_step") a time step that
-// resolves the shortest contact with fewer than kMinStepsPerContact steps, saying which time
-// step would do.
+// resolves the shortest contact with fewer than kMinStepsPerContact steps, or that the chosen
+// integrator cannot damp stably, saying which time step would do.
 World build_world(const Scene& scene);
 
 // The scene's test square, or the default one: centred between the side walls, lower edge two

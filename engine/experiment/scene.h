@@ -99,7 +99,7 @@ struct Scene {
   std::vector<GrainGroup> grains;
   std::vector<BodySpec> bodies;
   MaterialSpec material;
-  double time_step = 5e-5;
+  double time_step = 1e-5;  // gear6 at the paper's 5e-5 is unstable (docs/convergence.md)
   IntegratorKind integrator = IntegratorKind::kGear6;
   Vec2 gravity{0.0, -9.81};
   ProtocolSpec protocol;

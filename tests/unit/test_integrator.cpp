@@ -26,10 +26,18 @@ double position_error(IntegratorKind kind, double dt, double t_end) {
   s.kind = kind;
   s.time_step = dt;
   s.resize(1);
-  s.r[0][0] = 1.0;
-  s.r[1][0] = 0.0;
+  // Exact starting values of all six scaled derivatives: d^k x/dt^k from the equation itself.
+  // (Starting r3..r5 at zero while a velocity-dependent force acts leaves an O(dt^2) error
+  // that never decays: measured order 2.0; the world starts from free flight, where the zero
+  // start is exact.)
+  double derivative[6] = {1.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  double scale = 1.0;
+  for (std::size_t k = 0; k < 6; ++k) {
+    if (k >= 2) derivative[k] = acceleration(derivative[k - 2], derivative[k - 1]);
+    if (k > 0) scale *= dt / static_cast<double>(k);
+    s.r[k][0] = derivative[k] * scale;
+  }
   std::vector<double> a{acceleration(1.0, 0.0)};
-  set_acceleration(s, a);
   std::vector<double> v(1);
   const auto steps = static_cast<int>(std::llround(t_end / dt));
   for (int k = 0; k < steps; ++k) {
@@ -45,12 +53,11 @@ double observed_order(IntegratorKind kind, double dt) {
   return std::log2(position_error(kind, dt, t_end) / position_error(kind, dt / 2, t_end));
 }
 
-TEST(Integrator, Gear6ConvergesWithOrderAboutFive) {
-  // The starting values r3..r5 = 0 and the 3/16 corrector for velocity-dependent forces give a
-  // global order of about 5 (shared/paper-notes.md), measured between dt = 0.02 and 0.01.
+TEST(Integrator, Gear6ConvergesWithOrderFive) {
+  // The 3/16 corrector for velocity-dependent forces gives a global order of 5
+  // (shared/paper-notes.md); measured 5.00 between dt = 0.02 and 0.01.
   const double order = observed_order(IntegratorKind::kGear6, 0.02);
-  EXPECT_GT(order, 3.5);
-  EXPECT_LT(order, 6.5);
+  EXPECT_NEAR(order, 5.0, 0.2);
   // And it is far more accurate than Verlet at the same step.
   EXPECT_LT(position_error(IntegratorKind::kGear6, 0.01, 5.0),
             1e-3 * position_error(IntegratorKind::kVerlet, 0.01, 5.0));

@@ -149,7 +149,7 @@ TEST(Scene, DefaultsFillAbsentKeys) {
   EXPECT_DOUBLE_EQ(s.material.friction, 0.6);
   EXPECT_DOUBLE_EQ(s.material.damping, 0.5);
   EXPECT_DOUBLE_EQ(s.material.density, 1.0);
-  EXPECT_DOUBLE_EQ(s.time_step, 5e-5);
+  EXPECT_DOUBLE_EQ(s.time_step, 1e-5);
   EXPECT_EQ(s.integrator, IntegratorKind::kGear6);
   EXPECT_DOUBLE_EQ(s.gravity.x, 0.0);
   EXPECT_DOUBLE_EQ(s.gravity.y, -9.81);

@@ -22,7 +22,10 @@ Scene small_pile(int large, int small, double width) {
 }
 
 TEST(Pile, AFewHundredGrainsSettleToRestInsideTheBox) {
-  const Scene scene = small_pile(90, 110, 0.2);
+  Scene scene = small_pile(90, 110, 0.2);
+  // Verlet at the paper's 5e-5 s: gear6 would need 1.8e-5 s (docs/convergence.md).
+  scene.integrator = IntegratorKind::kVerlet;
+  scene.time_step = 5e-5;
   World w = build_world(scene);
   ASSERT_EQ(w.body_count(), 200);
   // 3 s: poured from the loose placement, the pile comes to rest. A grain leaving the box
@@ -68,20 +71,41 @@ TEST(Reproducibility, SameSceneAndSeedGiveTheSameStateBitForBit) {
 
 TEST(TimeStep, ATooLargeStepIsRefusedNamingTimeStepAndTheStepThatWouldDo) {
   Scene scene = small_pile(5, 5, 0.1);
+  scene.integrator = IntegratorKind::kVerlet;
   scene.time_step = 2e-4;  // paper scene: t_c ~ 0.69 ms, 3.5 steps
   try {
     (void)build_world(scene);
     FAIL() << "expected SceneError";
   } catch (const SceneError& e) {
     EXPECT_EQ(e.field(), "time_step");
-    EXPECT_NE(std::string(e.what()).find("use at most 6.9"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("use at most 6.89e-05 s"), std::string::npos) << e.what();
   }
-  scene.time_step = 5e-5;  // the paper's: about 14 steps
+  scene.time_step = 5e-5;  // the paper's: about 14 steps per contact, stable with Verlet
   EXPECT_NO_THROW((void)build_world(scene));
   // Stiffer grains need a proportionally smaller step: E x 100 -> t_c / 10.
   scene.material.young_modulus = 1e5;
   EXPECT_THROW((void)build_world(scene), SceneError);
   scene.time_step = 5e-6;
+  EXPECT_NO_THROW((void)build_world(scene));
+}
+
+TEST(TimeStep, Gear6AtThePapersStepIsRefusedAsUnstableWithTheWayOut) {
+  // Measured: a 200-grain pile at 5e-5 s with gear6 never comes to rest (grains spin at
+  // 30 rad/s inside it); at 1e-5 s it does (KE 1e-12 J). The check predicts the boundary.
+  Scene scene = small_pile(5, 5, 0.1);
+  scene.integrator = IntegratorKind::kGear6;
+  scene.time_step = 5e-5;
+  try {
+    (void)build_world(scene);
+    FAIL() << "expected SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "time_step");
+    const std::string message = e.what();
+    EXPECT_NE(message.find("unstable with integrator gear6"), std::string::npos) << message;
+    EXPECT_NE(message.find("use at most 1.79e-05 s"), std::string::npos) << message;
+    EXPECT_NE(message.find("verlet"), std::string::npos) << message;
+  }
+  scene.time_step = 1e-5;  // the paper's check value
   EXPECT_NO_THROW((void)build_world(scene));
 }
 
