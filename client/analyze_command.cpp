@@ -1,0 +1,190 @@
+#include "client/analyze_command.h"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/analysis/analyze.h"
+#include "engine/analysis/tap_series.h"
+
+namespace edwards::cli {
+
+namespace {
+
+struct AnalyzeArgs {
+  std::vector<std::string> series;
+  std::vector<std::string> protocols;
+  std::string reference;
+  double grain_area = 0.0;
+  double test_area = 0.0;
+  double rlp = 0.81;
+  double rcp = 0.855;
+  std::string kernel = "gaussian";
+  std::string method = "kde";
+  std::size_t discard = 0;
+  bool curves = false;
+  bool json = false;
+  std::size_t bootstrap = 200;
+  std::uint64_t seed = 1;
+  double target_mean = 1e-4;
+  double target_std = 0.05;
+};
+
+// NAME=VALUE, both non-empty.
+std::pair<std::string, std::string> split_assignment(const std::string& s,
+                                                     const std::string& option) {
+  const auto eq = s.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == s.size()) {
+    throw std::invalid_argument(option + ": expected NAME=VALUE, got '" + s + "'");
+  }
+  return {s.substr(0, eq), s.substr(eq + 1)};
+}
+
+void print_text(const nlohmann::json& j) {
+  std::printf("reference %s, grain area %s m^2, method %s\n",
+              j["reference"].get<std::string>().c_str(), j["grain_area"].dump().c_str(),
+              j["method"].get<std::string>().c_str());
+  for (const auto& s : j["series"]) {
+    std::printf("%-16s", s["name"].get<std::string>().c_str());
+    if (s.contains("phi_mean")) {
+      std::printf(" n %-6s phi %-22s std %-22s beta_rel %-22s +- %s", s["n"].dump().c_str(),
+                  s["phi_mean"].dump().c_str(), s["phi_std"].dump().c_str(),
+                  s.value("beta_rel", nlohmann::json()).dump().c_str(),
+                  s.value("beta_rel_stderr", nlohmann::json()).dump().c_str());
+    }
+    if (s.contains("error")) std::printf("  error: %s", s["error"].get<std::string>().c_str());
+    std::printf("\n");
+  }
+  if (!j["ideal_quadron"].is_null()) {
+    std::printf("ideal quadron: nz_over_vg %s +- %s, beta0 %s +- %s\n",
+                j["ideal_quadron"]["nz_over_vg"].dump().c_str(),
+                j["ideal_quadron"]["nz_over_vg_stderr"].dump().c_str(),
+                j["ideal_quadron"]["beta0"].dump().c_str(),
+                j["ideal_quadron"]["beta0_stderr"].dump().c_str());
+  }
+}
+
+int run(const AnalyzeArgs& a, bool has_grain_area, bool has_test_area) {
+  using namespace edwards::analysis;
+  AnalyzeOptions o;
+  o.reference = a.reference;
+  if (has_grain_area) o.grain_area = a.grain_area;
+  if (has_test_area) o.test_area = a.test_area;
+  o.limits = {a.rlp, a.rcp};
+  const auto kernel = parse_kernel(a.kernel);
+  if (!kernel) {
+    std::cerr << "edwards analyze: --kernel: unknown kernel '" << a.kernel
+              << "' (gaussian, epanechnikov or box)\n";
+    return 2;
+  }
+  o.kernel = *kernel;
+  const auto method = parse_method(a.method);
+  if (!method) {
+    std::cerr << "edwards analyze: --method: unknown method '" << a.method
+              << "' (kde or logistic)\n";
+    return 2;
+  }
+  o.method = *method;
+  o.discard = a.discard;
+  o.curves = a.curves;
+  o.bootstrap = a.bootstrap;
+  o.seed = a.seed;
+  o.target_mean_half_width = a.target_mean;
+  o.target_std_relative = a.target_std;
+
+  std::vector<SeriesInput> inputs;
+  try {
+    for (const auto& s : a.series) {
+      auto [name, path] = split_assignment(s, "--series");
+      SeriesInput in;
+      in.name = name;
+      in.source = path;
+      try {
+        TapSeries t = read_tap_series_csv(path);
+        in.phi = std::move(t.phi);
+        in.not_at_rest = t.not_at_rest;
+      } catch (const TapSeriesError& e) {
+        in.error = "series '" + name + "': " + e.what();
+        std::cerr << "edwards analyze: " << *in.error << "\n";
+      }
+      inputs.push_back(std::move(in));
+    }
+    for (const auto& p : a.protocols) {
+      auto [name, label] = split_assignment(p, "--protocol");
+      bool found = false;
+      for (auto& in : inputs) {
+        if (in.name == name) {
+          in.protocol = label;
+          found = true;
+        }
+      }
+      if (!found) throw std::invalid_argument("--protocol: no series is named '" + name + "'");
+    }
+    const AnalyzeResult r = analyze(inputs, o);
+    for (const auto& s : r.json["series"]) {
+      if (s.contains("error") && !s.contains("phi_mean")) continue;  // reported above or below
+      if (s.contains("error"))
+        std::cerr << "edwards analyze: " << s["error"].get<std::string>() << "\n";
+    }
+    if (r.json.contains("error")) {
+      std::cerr << "edwards analyze: " << r.json["error"].get<std::string>() << "\n";
+    }
+    if (a.json) {
+      std::cout << r.json.dump(2) << "\n";
+    } else {
+      print_text(r.json);
+    }
+    return r.usable ? 0 : 1;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "edwards analyze: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+}  // namespace
+
+void add_analyze_command(CLI::App& app) {
+  auto args = std::make_shared<AnalyzeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "analyze", "Edwards analysis of tap series: statistics, compactivity, ln Z, quadron fit");
+  cmd->add_option("--series", args->series, "NAME=PATH of a tap CSV with a 'phi' column")
+      ->required();
+  cmd->add_option("--reference", args->reference, "name of the reference series")->required();
+  auto* ga =
+      cmd->add_option("--grain-area", args->grain_area, "V_g: grain area in the test volume (m^2)");
+  auto* ta = cmd->add_option("--test-area", args->test_area,
+                             "A_t: test-volume area (m^2); V_g = A_t x mean phi of the reference");
+  ga->excludes(ta);
+  ta->excludes(ga);
+  cmd->add_option("--rlp", args->rlp, "phi_rlp of the ideal-quadron model")->capture_default_str();
+  cmd->add_option("--rcp", args->rcp, "phi_rcp of the ideal-quadron model")->capture_default_str();
+  cmd->add_option("--kernel", args->kernel, "gaussian, epanechnikov or box")->capture_default_str();
+  cmd->add_option("--method", args->method, "kde (overlapping histograms) or logistic")
+      ->capture_default_str();
+  cmd->add_option("--discard", args->discard, "drop each series' first N taps");
+  cmd->add_flag("--curves", args->curves, "add densities and Q curves to the output");
+  cmd->add_flag("--json", args->json, "print the JSON document (otherwise a short table)");
+  cmd->add_option("--protocol", args->protocols,
+                  "NAME=LABEL: the series' protocol, for the protocol-independence comparison");
+  cmd->add_option("--bootstrap", args->bootstrap, "block-bootstrap replicates for the errors")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "seed of the bootstrap")->capture_default_str();
+  cmd->add_option("--target-mean-half-width", args->target_mean,
+                  "target 95 % half-width of mean phi for taps_needed")
+      ->capture_default_str();
+  cmd->add_option("--target-std-relative", args->target_std,
+                  "target relative 95 % half-width of sigma_phi for taps_needed")
+      ->capture_default_str();
+  cmd->callback([args, ga, ta]() {
+    if (ga->count() == 0 && ta->count() == 0) {
+      throw CLI::ValidationError("analyze", "give exactly one of --grain-area and --test-area");
+    }
+    const int rc = run(*args, ga->count() > 0, ta->count() > 0);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace edwards::cli

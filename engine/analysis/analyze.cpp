@@ -1,0 +1,313 @@
+#include "engine/analysis/analyze.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <span>
+#include <sstream>
+#include <stdexcept>
+
+#include "engine/analysis/block_bootstrap.h"
+#include "engine/analysis/logistic.h"
+#include "engine/analysis/normality.h"
+#include "engine/analysis/overlap_histogram.h"
+#include "engine/analysis/stats.h"
+
+namespace edwards::analysis {
+
+using nlohmann::json;
+
+std::optional<Method> parse_method(const std::string& name) {
+  if (name == "kde") return Method::kKde;
+  if (name == "logistic") return Method::kLogistic;
+  return std::nullopt;
+}
+
+namespace {
+
+// A number, or null when it does not exist (never NaN or infinity in the output).
+json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json number(const std::optional<double>& v) { return v ? number(*v) : json(nullptr); }
+json pair(double a, double b) { return json::array({number(a), number(b)}); }
+json numbers(std::span<const double> v) {
+  json out = json::array();
+  for (const double x : v) out.push_back(number(x));
+  return out;
+}
+
+struct SeriesState {
+  const SeriesInput* input = nullptr;
+  std::vector<double> phi;  ///< after discarding
+  std::vector<double> v;    ///< V = V_g/φ
+  SeriesStatistics stats;
+  bool ok = false;
+  std::optional<OverlapEstimate> overlap;
+  json out;
+};
+
+json statistics_json(const SeriesStatistics& s, std::span<const double> phi,
+                     const AnalyzeOptions& options) {
+  json j;
+  j["n"] = s.n;
+  j["phi_mean"] = number(s.mean);
+  j["phi_mean_ci95"] = pair(s.mean_ci95.lo, s.mean_ci95.hi);
+  j["phi_std"] = number(s.std);
+  j["phi_std_ci95"] = pair(s.std_ci95.lo, s.std_ci95.hi);
+  j["phi_mean_ci95_autocorr"] = pair(s.mean_ci95_autocorr.lo, s.mean_ci95_autocorr.hi);
+  j["phi_std_ci95_autocorr"] = pair(s.std_ci95_autocorr.lo, s.std_ci95_autocorr.hi);
+  j["tau_int"] = number(s.tau_int_mean);
+  j["tau_int_var"] = number(s.tau_int_var);
+  j["n_eff"] = number(s.n_eff_mean);
+  j["n_eff_var"] = number(s.n_eff_var);
+  const PrecisionCurve c = precision_curve(phi);
+  j["precision"] = {{"taps", c.taps},
+                    {"phi_mean_half_width", numbers(c.mean_half_width)},
+                    {"phi_std_half_width", numbers(c.std_half_width)},
+                    {"phi_mean_half_width_textbook", numbers(c.mean_half_width_textbook)},
+                    {"phi_std_half_width_textbook", numbers(c.std_half_width_textbook)}};
+  j["taps_needed"] = {
+      {"phi_mean_half_width", number(options.target_mean_half_width)},
+      {"phi_mean", taps_needed_for_mean(s.std, s.tau_int_mean, options.target_mean_half_width)},
+      {"phi_std_relative_half_width", number(options.target_std_relative)},
+      {"phi_std", taps_needed_for_std(s.tau_int_var, options.target_std_relative)}};
+  const NormalityTest t = chi_square_normality(phi);
+  j["normality"] = {{"test", "chi2"},
+                    {"statistic", number(t.statistic)},
+                    {"dof", t.dof},
+                    {"bins", t.bins},
+                    {"p_value", number(t.p_value)},
+                    {"rejected_at_5pct", t.rejected_at_5pct}};
+  return j;
+}
+
+json overlap_json(const OverlapEstimate& e) {
+  return {{"method", e.method},
+          {"slope", number(e.slope)},
+          {"slope_stderr", number(e.slope_stderr)},
+          {"intercept", number(e.intercept)},
+          {"intercept_stderr", number(e.intercept_stderr)},
+          {"r2", number(e.r2)},
+          {"v_range", pair(e.v_range.lo, e.v_range.hi)},
+          {"points", e.points},
+          {"curvature", number(e.curvature)},
+          {"curvature_stderr", number(e.curvature_stderr)},
+          {"slope_stderr_fisher", number(e.slope_stderr_fisher)},
+          {"bootstrap_replicates", e.bootstrap_replicates}};
+}
+
+json density_json(std::span<const double> phi, Kernel kernel) {
+  const KernelDensity kde(phi, kernel, silverman_bandwidth(phi));
+  const double h = kde.bandwidth();
+  const std::vector<double> grid = linspace(kde.min() - 3.0 * h, kde.max() + 3.0 * h, 200);
+  return {{"phi", numbers(grid)}, {"pdf", numbers(kde.evaluate(grid))}, {"bandwidth", number(h)}};
+}
+
+std::optional<OverlapEstimate> estimate(const SeriesState& s, const SeriesState& ref,
+                                        const AnalyzeOptions& options, std::size_t bootstrap) {
+  OverlapOptions o;
+  o.kernel = options.kernel;
+  o.points = options.points;
+  o.bootstrap = bootstrap;
+  o.seed = seed_for(options.seed, s.input->name + "\x1f" + ref.input->name);
+  o.block_length_series = bootstrap_block_length(s.v.size(), s.stats.tau_int_mean);
+  o.block_length_reference = bootstrap_block_length(ref.v.size(), ref.stats.tau_int_mean);
+  return options.method == Method::kKde ? kde_overlap(s.v, ref.v, o)
+                                        : logistic_overlap(s.v, ref.v, o);
+}
+
+void validate(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options) {
+  std::set<std::string> names;
+  for (const auto& in : inputs) {
+    if (!names.insert(in.name).second) {
+      throw std::invalid_argument("--series: the name '" + in.name + "' is given twice");
+    }
+  }
+  if (!names.count(options.reference)) {
+    throw std::invalid_argument("--reference: no series is named '" + options.reference + "'");
+  }
+  if (options.grain_area.has_value() == options.test_area.has_value()) {
+    throw std::invalid_argument("give exactly one of --grain-area and --test-area");
+  }
+  const double area = options.grain_area ? *options.grain_area : *options.test_area;
+  if (!(area > 0.0) || !std::isfinite(area)) {
+    throw std::invalid_argument(std::string(options.grain_area ? "--grain-area" : "--test-area") +
+                                " must be a positive number");
+  }
+  if (!(options.limits.phi_rcp > options.limits.phi_rlp) || !(options.limits.phi_rlp > 0.0)) {
+    throw std::invalid_argument("--rlp and --rcp: need 0 < phi_rlp < phi_rcp");
+  }
+}
+
+}  // namespace
+
+AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options) {
+  validate(inputs, options);
+  AnalyzeResult result;
+  json& out = result.json;
+  out["reference"] = options.reference;
+  out["method"] = options.method == Method::kKde ? "kde" : "logistic";
+  out["kernel"] = kernel_name(options.kernel);
+  out["discarded"] = options.discard;
+  out["bootstrap"] = {{"replicates", options.bootstrap},
+                      {"seed", options.seed},
+                      {"block_length_rule", "max(ceil(n^(1/3)), ceil(2 tau_int))"}};
+  out["phi_rlp"] = options.limits.phi_rlp;
+  out["phi_rcp"] = options.limits.phi_rcp;
+  out["warnings"] = json::array();
+
+  std::vector<SeriesState> states(inputs.size());
+  std::size_t ref_index = 0;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    SeriesState& s = states[i];
+    s.input = &inputs[i];
+    s.out = {{"name", inputs[i].name}, {"path", inputs[i].source}, {"discarded", options.discard}};
+    s.out["warnings"] = json::array();
+    if (inputs[i].protocol) s.out["protocol"] = *inputs[i].protocol;
+    if (inputs[i].name == options.reference) ref_index = i;
+    if (inputs[i].error) {
+      s.out["error"] = *inputs[i].error;
+      continue;
+    }
+    const std::size_t total = inputs[i].phi.size();
+    if (total < options.discard + kMinTaps) {
+      std::ostringstream msg;
+      msg << "series '" << inputs[i].name << "' (" << inputs[i].source << "): " << total
+          << " taps, " << (total > options.discard ? total - options.discard : 0)
+          << " after discarding " << options.discard << "; at least " << kMinTaps << " are needed";
+      s.out["n"] = total > options.discard ? total - options.discard : 0;
+      s.out["error"] = msg.str();
+      continue;
+    }
+    s.phi.assign(inputs[i].phi.begin() + static_cast<std::ptrdiff_t>(options.discard),
+                 inputs[i].phi.end());
+    s.stats = series_statistics(s.phi);
+    s.out.update(statistics_json(s.stats, s.phi, options));
+    if (!(s.stats.std > 0.0)) {
+      s.out["error"] = "series '" + inputs[i].name + "' (" + inputs[i].source +
+                       "): phi is constant; no density can be estimated";
+      continue;
+    }
+    if (inputs[i].not_at_rest > 0) {
+      s.out["warnings"].push_back(std::to_string(inputs[i].not_at_rest) +
+                                  " taps were not at rest (at_rest = 0) when phi was measured");
+    }
+    s.ok = true;
+    if (options.curves) s.out["density"] = density_json(s.phi, options.kernel);
+  }
+
+  SeriesState& ref = states[ref_index];
+  if (!ref.ok) {
+    out["error"] = "the reference series '" + options.reference +
+                   "' cannot be analysed, so no beta_rel, ln_z_rel or quadron fit: " +
+                   ref.out.value("error", std::string("unknown reason"));
+    out["grain_area"] = number(options.grain_area.value_or(std::nan("")));
+    for (auto& s : states) out["series"].push_back(s.out);
+    out["ideal_quadron"] = nullptr;
+    return result;
+  }
+  result.usable = true;
+  const double grain_area =
+      options.grain_area ? *options.grain_area : *options.test_area * ref.stats.mean;
+  out["grain_area"] = grain_area;
+  out["grain_area_source"] = options.grain_area ? "grain_area" : "test_area";
+  if (options.test_area) out["test_area"] = *options.test_area;
+  for (auto& s : states) {
+    if (!s.ok) continue;
+    s.v.resize(s.phi.size());
+    std::transform(s.phi.begin(), s.phi.end(), s.v.begin(),
+                   [grain_area](double p) { return grain_area / p; });
+  }
+
+  std::vector<QuadronPoint> points;
+  std::vector<std::size_t> point_series;
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    SeriesState& s = states[i];
+    if (!s.ok) {
+      s.out["overlap"] = nullptr;
+      s.out["beta_rel"] = nullptr;
+      s.out["ln_z_rel"] = nullptr;
+      continue;
+    }
+    if (i == ref_index) {
+      s.out["overlap"] = nullptr;
+      s.out["beta_rel"] = 0.0;
+      s.out["beta_rel_stderr"] = 0.0;
+      s.out["ln_z_rel"] = 0.0;
+      s.out["ln_z_rel_stderr"] = 0.0;
+    } else {
+      s.overlap = estimate(s, ref, options, options.bootstrap);
+      if (!s.overlap) {
+        s.out["overlap"] = nullptr;
+        s.out["beta_rel"] = nullptr;
+        s.out["ln_z_rel"] = nullptr;
+        s.out["error"] = "series '" + s.input->name + "' (" + s.input->source +
+                         ") does not overlap the reference '" + options.reference +
+                         "': fewer than " + std::to_string(kMinTapsInOverlap) +
+                         " taps of either lie where both densities exceed 5 % of their maxima"
+                         " (or the samples are separable)";
+        continue;
+      }
+      s.out["overlap"] = overlap_json(*s.overlap);
+      s.out["beta_rel"] = number(-s.overlap->slope);
+      s.out["beta_rel_stderr"] = number(s.overlap->slope_stderr);
+      s.out["ln_z_rel"] = number(-s.overlap->intercept);
+      s.out["ln_z_rel_stderr"] = number(s.overlap->intercept_stderr);
+      for (const auto& w : s.overlap->warnings) s.out["warnings"].push_back(w);
+      if (!std::isfinite(s.overlap->slope_stderr)) continue;  // no error, no weight
+    }
+    if (options.curves && i != ref_index) {
+      const auto p = kde_overlap_point(s.v, ref.v, options.kernel, options.points);
+      if (p) s.out["q_curve"] = {{"v", numbers(p->curve.v)}, {"q", numbers(p->curve.q)}};
+    }
+    // Standard error of φ̄ corrected for autocorrelation: s sqrt(2 τ_int / n).
+    const double sem =
+        s.stats.std * std::sqrt(2.0 * s.stats.tau_int_mean / static_cast<double>(s.stats.n));
+    QuadronPoint q;
+    q.beta_rel = i == ref_index ? 0.0 : -s.overlap->slope;
+    q.beta_rel_stderr = i == ref_index ? 0.0 : s.overlap->slope_stderr;
+    q.inverse_phi = 1.0 / s.stats.mean;
+    q.inverse_phi_stderr = sem / (s.stats.mean * s.stats.mean);
+    points.push_back(q);
+    point_series.push_back(i);
+  }
+
+  std::string quadron_error;
+  const auto fit = fit_ideal_quadron(points, options.limits, &quadron_error);
+  if (fit) {
+    out["ideal_quadron"] = {{"nz_over_vg", number(fit->nz_over_vg)},
+                            {"nz_over_vg_stderr", number(fit->nz_over_vg_stderr)},
+                            {"beta0", number(fit->beta0)},
+                            {"beta0_stderr", number(fit->beta0_stderr)},
+                            {"covariance_nz_beta0", number(fit->covariance_nz_beta0)},
+                            {"phi_rlp", options.limits.phi_rlp},
+                            {"phi_rcp", options.limits.phi_rcp},
+                            {"residual_rms", number(fit->residual_rms)},
+                            {"chi2", number(fit->chi2)},
+                            {"dof", fit->dof},
+                            {"points", fit->points}};
+    for (const std::size_t i : point_series) {
+      SeriesState& s = states[i];
+      const double beta_rel = i == ref_index ? 0.0 : -s.overlap->slope;
+      const double beta = beta_rel + fit->beta0;
+      s.out["beta"] = number(beta);
+      s.out["phi_mean_predicted"] =
+          number(1.0 / quadron_inverse_phi(beta, fit->nz_over_vg, options.limits));
+      s.out["phi_std_predicted"] =
+          number(quadron_phi_std(beta, fit->nz_over_vg, grain_area, options.limits));
+      s.out["ln_z_rel_predicted"] = number(
+          quadron_ln_z_rel(beta_rel, fit->beta0, fit->nz_over_vg, grain_area, options.limits));
+    }
+  } else {
+    out["ideal_quadron"] = nullptr;
+    out["ideal_quadron_error"] = quadron_error;
+  }
+
+  out["series"] = json::array();
+  for (auto& s : states) {
+    if (s.out["warnings"].empty()) s.out.erase("warnings");
+    out["series"].push_back(s.out);
+  }
+  return result;
+}
+
+}  // namespace edwards::analysis

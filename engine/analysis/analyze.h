@@ -1,0 +1,59 @@
+// `edwards analyze`: the whole Edwards analysis of a set of tap series, as the JSON
+// document of interfaces.md ("Analysing tap series"), plus documented extra keys
+// (docs/analysis.md).
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/analysis/ideal_quadron.h"
+#include "engine/analysis/kde.h"
+
+namespace edwards::analysis {
+
+/// Fewer taps than this (after --discard) and a series is not analysed: below about 50 the
+/// χ² test has too few bins (4) and the variance is too uncertain to be of use (the paper
+/// needs thousands).
+inline constexpr std::size_t kMinTaps = 50;
+
+enum class Method { kKde, kLogistic };
+std::optional<Method> parse_method(const std::string& name);
+
+struct SeriesInput {
+  std::string name;
+  std::string source;                   ///< file path (for messages and the output)
+  std::vector<double> phi;              ///< all taps, before discarding
+  std::size_t not_at_rest = 0;          ///< rows flagged at_rest = 0 in the input
+  std::optional<std::string> error;     ///< the series could not be read
+  std::optional<std::string> protocol;  ///< label for the protocol-independence comparison
+};
+
+struct AnalyzeOptions {
+  std::string reference;
+  std::optional<double> grain_area;  ///< V_g in m²
+  std::optional<double> test_area;   ///< A_t in m²: V_g = A_t × φ̄ of the reference
+  PackingLimits limits;
+  Kernel kernel = Kernel::kGaussian;
+  Method method = Method::kKde;
+  std::size_t discard = 0;
+  bool curves = false;
+  std::size_t bootstrap = 200;
+  std::uint64_t seed = 1;
+  std::size_t points = 200;              ///< grid points of Q in the fit range
+  double target_mean_half_width = 1e-4;  ///< for taps_needed: half-width of φ̄'s 95 % CI
+  double target_std_relative = 0.05;     ///< for taps_needed: relative half-width of σ's CI
+};
+
+struct AnalyzeResult {
+  nlohmann::json json;
+  bool usable = false;  ///< false when not even the reference could be analysed
+};
+
+/// Runs the analysis. Throws std::invalid_argument for inconsistent options (unknown
+/// reference name, both or neither of grain_area/test_area, duplicate names).
+AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options);
+
+}  // namespace edwards::analysis
