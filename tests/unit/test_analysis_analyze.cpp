@@ -1,0 +1,212 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "engine/analysis/analyze.h"
+#include "engine/analysis/quadron_ensemble.h"
+#include "engine/analysis/tap_series.h"
+
+namespace edwards::analysis {
+namespace {
+
+const QuadronEnsemble kEnsemble = QuadronEnsemble::from_packing_limits(73, 0.131, 0.81, 0.855);
+const double kBeta0 = 5000.0;
+
+SeriesInput quadron_series(const std::string& name, double beta, std::size_t taps,
+                           std::uint64_t seed) {
+  SeriesInput in;
+  in.name = name;
+  in.source = name + ".csv";
+  in.phi = kEnsemble.sample_phi(beta, taps, seed);
+  return in;
+}
+
+AnalyzeOptions options_for(Method method) {
+  AnalyzeOptions o;
+  o.reference = "b5000";
+  o.grain_area = 0.131;
+  o.method = method;
+  o.bootstrap = 60;
+  return o;
+}
+
+const nlohmann::json& find(const nlohmann::json& j, const std::string& name) {
+  for (const auto& s : j["series"]) {
+    if (s["name"] == name) return s;
+  }
+  throw std::runtime_error("no series " + name);
+}
+
+std::vector<SeriesInput> ladder() {
+  return {quadron_series("b3500", 3500, 2500, 31), quadron_series("b5000", kBeta0, 2500, 32),
+          quadron_series("b6500", 6500, 2500, 33), quadron_series("b8000", 8000, 2500, 34),
+          quadron_series("b10000", 10000, 2500, 35)};
+}
+
+// End to end on exact canonical samples: every β_rel and ln_z_rel within 3 of its reported
+// standard errors, and the quadron fit's N z̄/V_g = 73/0.131 and β0 = 5000 within 3 of
+// theirs. With the logistic estimator (unbiased). The KDE estimator's β_rel are shrunk by
+// about (h/σ)² ≈ 4.4 % at 2500 taps, which shrinks N z̄/V_g by as much (docs/analysis.md):
+// there the test allows 3 standard errors plus that predicted bias.
+class AnalysisAnalyzeKnownAnswer : public ::testing::TestWithParam<Method> {};
+
+TEST_P(AnalysisAnalyzeKnownAnswer, RecoversBetaLnZAndQuadronParameters) {
+  const AnalyzeResult r = analyze(ladder(), options_for(GetParam()));
+  ASSERT_TRUE(r.usable);
+  const double bias = GetParam() == Method::kKde ? 1.06 * 1.06 * std::pow(2500.0, -0.4) : 0.0;
+  for (const double beta : {3500.0, 6500.0, 8000.0, 10000.0}) {
+    const auto& s = find(r.json, "b" + std::to_string(static_cast<int>(beta)));
+    ASSERT_FALSE(s.contains("error")) << s["error"];
+    const double want = beta - kBeta0;
+    const double want_ln_z = kEnsemble.log_partition(beta) - kEnsemble.log_partition(kBeta0);
+    EXPECT_NEAR(s["beta_rel"].get<double>(), want,
+                3.0 * s["beta_rel_stderr"].get<double>() + bias * std::abs(want))
+        << s["name"];
+    EXPECT_NEAR(s["ln_z_rel"].get<double>(), want_ln_z,
+                3.0 * s["ln_z_rel_stderr"].get<double>() + bias * std::abs(want_ln_z))
+        << s["name"];
+  }
+  const auto& q = r.json["ideal_quadron"];
+  ASSERT_FALSE(q.is_null()) << r.json.value("ideal_quadron_error", "");
+  const double a = 73 / 0.131;
+  EXPECT_NEAR(q["nz_over_vg"].get<double>(), a,
+              3.0 * q["nz_over_vg_stderr"].get<double>() + bias * a);
+  EXPECT_NEAR(q["beta0"].get<double>(), kBeta0,
+              3.0 * q["beta0_stderr"].get<double>() + bias * kBeta0);
+  // Predicted σ_φ (eq. (volflukbetarelation)) against the measured one: within the
+  // autocorrelation-corrected 95 % interval widened by the parameter error (10 %).
+  for (const auto& s : r.json["series"]) {
+    const double lo = s["phi_std_ci95_autocorr"][0].get<double>();
+    const double hi = s["phi_std_ci95_autocorr"][1].get<double>();
+    const double pred = s["phi_std_predicted"].get<double>();
+    EXPECT_GT(pred, 0.9 * lo) << s["name"];
+    EXPECT_LT(pred, 1.1 * hi) << s["name"];
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, AnalysisAnalyzeKnownAnswer,
+                         ::testing::Values(Method::kKde, Method::kLogistic));
+
+TEST(AnalysisAnalyze, OutputHasTheInterfaceKeysAndNoNonFiniteNumbers) {
+  AnalyzeOptions o = options_for(Method::kKde);
+  o.curves = true;
+  o.discard = 10;
+  const AnalyzeResult r = analyze(ladder(), o);
+  const auto& j = r.json;
+  for (const char* key : {"reference", "grain_area", "series", "ideal_quadron"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  for (const char* key : {"nz_over_vg", "nz_over_vg_stderr", "beta0", "beta0_stderr", "phi_rlp",
+                          "phi_rcp", "residual_rms"}) {
+    EXPECT_TRUE(j["ideal_quadron"].contains(key)) << key;
+  }
+  for (const auto& s : j["series"]) {
+    EXPECT_EQ(s["n"], 2490);
+    EXPECT_EQ(s["discarded"], 10);
+    for (const char* key : {"name", "n", "phi_mean", "phi_mean_ci95", "phi_std", "phi_std_ci95",
+                            "normality", "overlap", "beta_rel", "ln_z_rel", "density"}) {
+      EXPECT_TRUE(s.contains(key)) << key;
+    }
+    for (const char* key : {"test", "statistic", "dof", "p_value", "rejected_at_5pct"}) {
+      EXPECT_TRUE(s["normality"].contains(key)) << key;
+    }
+    if (s["name"] == "b5000") {
+      EXPECT_TRUE(s["overlap"].is_null());
+      EXPECT_EQ(s["beta_rel"], 0.0);
+      EXPECT_FALSE(s.contains("q_curve"));
+    } else {
+      for (const char* key :
+           {"slope", "slope_stderr", "intercept", "intercept_stderr", "r2", "v_range", "points"}) {
+        EXPECT_TRUE(s["overlap"].contains(key)) << key;
+      }
+      EXPECT_EQ(s["q_curve"]["v"].size(), s["q_curve"]["q"].size());
+      EXPECT_EQ(s["beta_rel"].get<double>(), -s["overlap"]["slope"].get<double>());
+      EXPECT_EQ(s["ln_z_rel"].get<double>(), -s["overlap"]["intercept"].get<double>());
+    }
+  }
+  const std::string text = j.dump();
+  EXPECT_EQ(text.find("nan"), std::string::npos);
+  EXPECT_EQ(text.find("inf"), std::string::npos);
+}
+
+TEST(AnalysisAnalyze, TestAreaSetsGrainAreaFromTheReference) {
+  AnalyzeOptions o = options_for(Method::kLogistic);
+  o.grain_area.reset();
+  o.test_area = 0.16;
+  o.bootstrap = 5;
+  const AnalyzeResult r = analyze(ladder(), o);
+  EXPECT_DOUBLE_EQ(r.json["grain_area"].get<double>(),
+                   0.16 * find(r.json, "b5000")["phi_mean"].get<double>());
+}
+
+TEST(AnalysisAnalyze, BadSeriesAreReportedAndTheOthersStillAnalysed) {
+  std::vector<SeriesInput> in = ladder();
+  in.push_back(quadron_series("short", 6000, 30, 40));
+  in.push_back(quadron_series("far", 200000, 500, 41));  // φ near φ_rcp, no overlap
+  SeriesInput unreadable;
+  unreadable.name = "broken";
+  unreadable.source = "broken.csv";
+  unreadable.error = "broken.csv: the header has no 'phi' column";
+  in.push_back(unreadable);
+  AnalyzeOptions o = options_for(Method::kKde);
+  o.bootstrap = 5;
+  const AnalyzeResult r = analyze(in, o);
+  ASSERT_TRUE(r.usable);
+  const auto& s = find(r.json, "short");
+  EXPECT_NE(s["error"].get<std::string>().find("at least 50"), std::string::npos);
+  EXPECT_NE(s["error"].get<std::string>().find("short.csv"), std::string::npos);
+  const auto& f = find(r.json, "far");
+  EXPECT_NE(f["error"].get<std::string>().find("does not overlap"), std::string::npos);
+  EXPECT_TRUE(f["beta_rel"].is_null());
+  EXPECT_TRUE(f.contains("phi_mean"));  // its own statistics are still there
+  EXPECT_NE(find(r.json, "broken")["error"].get<std::string>().find("phi"), std::string::npos);
+  EXPECT_TRUE(find(r.json, "b6500")["beta_rel"].is_number());
+  EXPECT_FALSE(r.json["ideal_quadron"].is_null());
+  EXPECT_EQ(r.json["ideal_quadron"]["points"], 5);
+}
+
+TEST(AnalysisAnalyze, UnusableReferenceIsNotUsable) {
+  std::vector<SeriesInput> in = ladder();
+  in[1].phi.resize(20);
+  const AnalyzeResult r = analyze(in, options_for(Method::kKde));
+  EXPECT_FALSE(r.usable);
+  EXPECT_NE(r.json["error"].get<std::string>().find("b5000"), std::string::npos);
+  EXPECT_TRUE(find(r.json, "b6500").contains("phi_mean"));
+}
+
+TEST(AnalysisAnalyze, InconsistentOptionsThrow) {
+  AnalyzeOptions o = options_for(Method::kKde);
+  o.reference = "nope";
+  EXPECT_THROW(analyze(ladder(), o), std::invalid_argument);
+  o = options_for(Method::kKde);
+  o.test_area = 0.16;
+  EXPECT_THROW(analyze(ladder(), o), std::invalid_argument);
+}
+
+TEST(AnalysisTapSeries, ParsesThePhiColumnAndNamesBadFields) {
+  const TapSeries t = parse_tap_series_csv(
+      "tap,phi,phi_left,phi_right,kinetic_energy,at_rest\n1,0.81,0,0,0,1\n2,0.82,0,0,0,0\n\n",
+      "x.csv");
+  EXPECT_EQ(t.phi, (std::vector<double>{0.81, 0.82}));
+  EXPECT_EQ(t.not_at_rest, 1u);
+  auto message = [](const std::string& text) {
+    try {
+      parse_tap_series_csv(text, "x.csv");
+    } catch (const TapSeriesError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("tap,density\n1,0.8\n").find("no 'phi' column"), std::string::npos);
+  EXPECT_NE(message("tap,phi\n1,0.8\n2,nan\n").find("line 3, field 'phi'"), std::string::npos);
+  EXPECT_NE(message("tap,phi\n1,inf\n").find("not finite"), std::string::npos);
+  EXPECT_NE(message("tap,phi\n1,\n").find("empty"), std::string::npos);
+  EXPECT_NE(message("tap,phi\n1,0.8x\n").find("not a number"), std::string::npos);
+  EXPECT_NE(message("tap,phi\n1\n").find("missing"), std::string::npos);
+  EXPECT_NE(message("").find("empty file"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace edwards::analysis
