@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# `edwards analyze` on generated tap CSVs: JSON keys, bad input messages, exit codes.
+# Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
+set -euo pipefail
+BIN="$1/edwards"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# Two Gaussian-ish series (sum of 12 uniforms, awk's generator with fixed seeds).
+gen() {  # seed mean sd taps
+  awk -v seed="$1" -v m="$2" -v s="$3" -v n="$4" 'BEGIN {
+    srand(seed); print "tap,phi,phi_left,phi_right,kinetic_energy,at_rest";
+    for (t = 1; t <= n; t++) { z = -6; for (k = 0; k < 12; k++) z += rand();
+      printf "%d,%.17g,0,0,0,1\n", t, m + s * z } }'
+}
+gen 1 0.818 0.0029 1500 > "$TMP/ref.csv"
+gen 2 0.8195 0.0029 1500 > "$TMP/a.csv"
+gen 3 0.821 0.0029 1500 > "$TMP/b.csv"
+printf 'tap,density\n1,0.8\n' > "$TMP/nophi.csv"
+{ echo "tap,phi"; for i in $(seq 1 60); do echo "$i,0.81"; done; echo "61,nan"; } > "$TMP/bad_value.csv"
+
+out="$TMP/out.json"
+"$BIN" analyze --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --series b="$TMP/b.csv" \
+  --series bad="$TMP/nophi.csv" --series notnum="$TMP/bad_value.csv" --reference ref \
+  --grain-area 0.131 --bootstrap 20 --curves --json > "$out" 2> "$TMP/err" \
+  || fail "exit code $? with one bad series"
+grep -q "no 'phi' column" "$TMP/err" || fail "no message for the missing phi column"
+grep -q "bad_value.csv, line 62, field 'phi'" "$TMP/err" || fail "no message for the nan"
+for key in '"reference": "ref"' '"grain_area": 0.131' '"phi_mean_ci95"' '"phi_std_ci95"' \
+  '"normality"' '"rejected_at_5pct"' '"slope_stderr"' '"intercept_stderr"' '"r2"' \
+  '"v_range"' '"points"' '"beta_rel"' '"ln_z_rel"' '"ideal_quadron"' '"nz_over_vg"' \
+  '"beta0_stderr"' '"residual_rms"' '"density"' '"q_curve"' '"pdf"'; do
+  grep -q "$key" "$out" || fail "missing $key"
+done
+if grep -qiE 'nan|infinity' <(grep -v '"path"' "$out" | grep -v '"error"'); then
+  fail "non-finite number printed"
+fi
+
+# Same seed, same output.
+"$BIN" analyze --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref \
+  --grain-area 0.131 --bootstrap 20 --json > "$TMP/o1.json" 2>/dev/null
+"$BIN" analyze --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref \
+  --grain-area 0.131 --bootstrap 20 --json > "$TMP/o2.json" 2>/dev/null
+cmp -s "$TMP/o1.json" "$TMP/o2.json" || fail "not reproducible"
+
+# Command-line errors exit non-zero.
+expect_fail() { if "$BIN" analyze "$@" > /dev/null 2> "$TMP/e"; then fail "accepted: $*"; fi; }
+expect_fail --series ref="$TMP/ref.csv" --reference ref --grain-area 0.1 --kernel cauchy --json
+grep -q "unknown kernel 'cauchy'" "$TMP/e" || fail "kernel message"
+expect_fail --series ref="$TMP/ref.csv" --reference ref --grain-area 0.1 --method foo --json
+grep -q "unknown method 'foo'" "$TMP/e" || fail "method message"
+expect_fail --series ref="$TMP/ref.csv" --reference ref --json
+expect_fail --series ref="$TMP/ref.csv" --reference ref --grain-area 0.1 --test-area 0.16 --json
+expect_fail --series ref="$TMP/ref.csv" --reference other --grain-area 0.1 --json
+grep -q "no series is named 'other'" "$TMP/e" || fail "reference message"
+expect_fail --series ref="$TMP/nophi.csv" --reference ref --grain-area 0.1 --json
+"$BIN" analyze --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref \
+  --test-area 0.16 --method logistic --bootstrap 10 > "$TMP/text" 2>/dev/null \
+  || fail "text output"
+grep -q "ideal quadron" "$TMP/text" || fail "text output has no quadron line"
+echo "ok"
