@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <span>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include "engine/analysis/logistic.h"
 #include "engine/analysis/normality.h"
 #include "engine/analysis/overlap_histogram.h"
+#include "engine/analysis/protocol_independence.h"
 #include "engine/analysis/stats.h"
 
 namespace edwards::analysis {
@@ -300,6 +302,16 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
   } else {
     out["ideal_quadron"] = nullptr;
     out["ideal_quadron_error"] = quadron_error;
+  }
+
+  // Protocol independence: one quadron fit per protocol label.
+  std::map<std::string, std::vector<QuadronPoint>> by_protocol;
+  for (std::size_t k = 0; k < point_series.size(); ++k) {
+    const auto& label = states[point_series[k]].input->protocol;
+    if (label) by_protocol[*label].push_back(points[k]);
+  }
+  if (!by_protocol.empty()) {
+    out["protocol_independence"] = protocol_independence_json(by_protocol, options.limits);
   }
 
   out["series"] = json::array();

@@ -1,0 +1,45 @@
+// Protocol independence as a number: fit the ideal-quadron model to each protocol's series
+// separately and report how far the fitted parameters and the β(φ̄) curves lie apart, in
+// units of their combined errors (the paper's claim: one curve for all protocols).
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/analysis/ideal_quadron.h"
+
+namespace edwards::analysis {
+
+/// β_rel(φ̄) of a fitted model: (N z̄/V_g)/(1/Δ_φ) · L⁻¹((1/φ_rlp - 1/φ̄) Δ_φ) - β0, and
+/// its standard error from the parameter covariance (delta method).
+struct CurvePoint {
+  double beta_rel = 0.0;
+  double stderr_ = 0.0;
+};
+CurvePoint quadron_beta_rel_curve(double phi, const QuadronFit& fit, const PackingLimits& limits);
+
+struct ProtocolComparison {
+  std::string a, b;
+  double z_nz_over_vg = 0.0;  ///< (a_A - a_B)/sqrt(σ_A² + σ_B²)
+  double z_beta0 = 0.0;
+  double mahalanobis = 0.0;     ///< sqrt(Δᵀ (C_A + C_B)⁻¹ Δ) over both parameters
+  double p_value = 1.0;         ///< of Δᵀ(C_A + C_B)⁻¹Δ under χ² with 2 degrees of freedom
+  bool curves_overlap = false;  ///< the two φ̄ ranges overlap
+  double curve_max_z = 0.0;     ///< max over 50 φ̄ in the common range of |Δβ_rel| / σ
+  double curve_max_z_phi = 0.0;
+};
+
+ProtocolComparison compare_protocols(const std::string& name_a, const QuadronFit& a,
+                                     double phi_lo_a, double phi_hi_a, const std::string& name_b,
+                                     const QuadronFit& b, double phi_lo_b, double phi_hi_b,
+                                     const PackingLimits& limits);
+
+/// Per protocol: its fit (or the reason it has none); per pair of fitted protocols: the
+/// comparison. Keys documented in docs/analysis.md.
+nlohmann::json protocol_independence_json(
+    const std::map<std::string, std::vector<QuadronPoint>>& by_protocol,
+    const PackingLimits& limits);
+
+}  // namespace edwards::analysis

@@ -1,0 +1,81 @@
+// Measures bias and spread of the two estimators of β - β_ref and ln Z - ln Z_ref on exact
+// ideal-quadron samples. Disabled by default (about a minute); docs/analysis.md quotes it:
+//   build/bin/edwards_unit_tests --gtest_also_run_disabled_tests
+//     --gtest_filter='AnalysisAccuracy.DISABLED_*'
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "engine/analysis/logistic.h"
+#include "engine/analysis/overlap_histogram.h"
+#include "engine/analysis/quadron_ensemble.h"
+
+namespace edwards::analysis {
+namespace {
+
+struct Summary {
+  double mean_error = 0.0, spread = 0.0, mean_stderr = 0.0;
+};
+
+Summary summarise(const std::vector<double>& est, const std::vector<double>& se, double truth) {
+  Summary s;
+  const double n = static_cast<double>(est.size());
+  double m = 0.0;
+  for (const double e : est) m += e / n;
+  for (const double e : est) s.spread += (e - m) * (e - m) / (n - 1.0);
+  s.spread = std::sqrt(s.spread);
+  s.mean_error = m - truth;
+  for (const double e : se) s.mean_stderr += e / n;
+  return s;
+}
+
+TEST(AnalysisAccuracy, DISABLED_KdeAgainstLogisticOnQuadronSamples) {
+  const QuadronEnsemble ens = QuadronEnsemble::from_packing_limits(73, 0.131, 0.81, 0.855);
+  const double beta0 = 5000.0;
+  const int trials = 40;
+  for (const std::size_t taps : {std::size_t{500}, std::size_t{3000}}) {
+    for (const double beta : {4000.0, 6500.0}) {
+      std::vector<double> kb, kbs, kz, kzs, lb, lbs, lz, lzs;
+      for (int t = 0; t < trials; ++t) {
+        auto to_v = [&](std::vector<double> phi) {
+          for (double& p : phi) p = ens.grain_area / p;
+          return phi;
+        };
+        const auto ref = to_v(ens.sample_phi(beta0, taps, 1000 + static_cast<std::uint64_t>(t)));
+        const auto s = to_v(ens.sample_phi(beta, taps, 5000 + static_cast<std::uint64_t>(t)));
+        OverlapOptions o;
+        o.bootstrap = 30;
+        o.seed = static_cast<std::uint64_t>(t);
+        const auto k = kde_overlap(s, ref, o);
+        const auto l = logistic_overlap(s, ref, o);
+        ASSERT_TRUE(k && l);
+        kb.push_back(-k->slope);
+        kbs.push_back(k->slope_stderr);
+        kz.push_back(-k->intercept);
+        kzs.push_back(k->intercept_stderr);
+        lb.push_back(-l->slope);
+        lbs.push_back(l->slope_stderr);
+        lz.push_back(-l->intercept);
+        lzs.push_back(l->intercept_stderr);
+      }
+      const double tb = beta - beta0;
+      const double tz = ens.log_partition(beta) - ens.log_partition(beta0);
+      const Summary a = summarise(kb, kbs, tb), b = summarise(lb, lbs, tb);
+      const Summary c = summarise(kz, kzs, tz), d = summarise(lz, lzs, tz);
+      std::printf(
+          "n=%zu beta_rel=%+.0f | kde: bias %+.1f (%+.2f%%) spread %.1f mean stderr %.1f | "
+          "logistic: bias %+.1f (%+.2f%%) spread %.1f mean stderr %.1f\n",
+          taps, tb, a.mean_error, 100 * a.mean_error / tb, a.spread, a.mean_stderr, b.mean_error,
+          100 * b.mean_error / tb, b.spread, b.mean_stderr);
+      std::printf(
+          "n=%zu ln_z_rel=%+.2f | kde: bias %+.2f spread %.2f mean stderr %.2f | logistic: bias "
+          "%+.2f spread %.2f mean stderr %.2f\n",
+          taps, tz, c.mean_error, c.spread, c.mean_stderr, d.mean_error, d.spread, d.mean_stderr);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace edwards::analysis
