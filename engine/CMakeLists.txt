@@ -10,9 +10,7 @@ target_link_libraries(edwards_engine PUBLIC nlohmann_json::nlohmann_json PRIVATE
 
 # The Edwards analysis (statistics, KDE, overlapping histograms, compactivity, quadron fit).
 file(GLOB EDWARDS_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/analysis/*.cpp)
-if(EDWARDS_ANALYSIS_SOURCES)
-  add_library(edwards_analysis STATIC ${EDWARDS_ANALYSIS_SOURCES})
-  target_include_directories(edwards_analysis PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(edwards_analysis PUBLIC Eigen3::Eigen Boost::boost nlohmann_json::nlohmann_json
-                        PRIVATE edwards_warnings)
-endif()
+add_library(edwards_analysis STATIC ${EDWARDS_ANALYSIS_SOURCES})
+target_include_directories(edwards_analysis PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(edwards_analysis PUBLIC Eigen3::Eigen Boost::boost nlohmann_json::nlohmann_json
+                      PRIVATE edwards_warnings)

@@ -4,11 +4,8 @@ include(GoogleTest)
 # Fast unit and physics tests: every tests/unit/*.cpp goes into one binary.
 file(GLOB EDWARDS_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(edwards_unit_tests ${EDWARDS_UNIT_TESTS})
-target_link_libraries(edwards_unit_tests PRIVATE edwards_engine GTest::gtest_main GTest::gmock Boost::boost
-                      edwards_warnings)
-if(TARGET edwards_analysis)
-  target_link_libraries(edwards_unit_tests PRIVATE edwards_analysis)
-endif()
+target_link_libraries(edwards_unit_tests PRIVATE edwards_engine edwards_analysis GTest::gtest_main
+                      GTest::gmock Boost::boost edwards_warnings)
 target_compile_definitions(edwards_unit_tests PRIVATE
                            EDWARDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            EDWARDS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
