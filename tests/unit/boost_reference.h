@@ -13,6 +13,7 @@
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/geometries/polygon.hpp>
+#include <boost/multiprecision/cpp_bin_float.hpp>
 #include <span>
 #include <vector>
 
@@ -47,6 +48,29 @@ inline double reference_overlap_area(std::span<const Vec2> p, std::span<const Ve
   BMultiPolygon out;
   bg::intersection(to_boost(p), to_boost(q), out);
   return bg::area(out);
+}
+
+// The same with 50-digit coordinates: Boost's double overlay drops slivers of area near
+// eps times the squared coordinates (a vertex poking 1e-8 of the size into an edge), which
+// this one keeps. The doubles convert exactly; slow, so only for light contacts.
+struct PreciseOverlap {
+  double area = 0.0;
+  double perimeter = 0.0;
+};
+
+inline PreciseOverlap precise_overlap(std::span<const Vec2> p, std::span<const Vec2> q) {
+  using Real = boost::multiprecision::cpp_bin_float_50;
+  using Point = bg::model::d2::point_xy<Real>;
+  using Polygon = bg::model::polygon<Point, false, true>;
+  auto convert = [](std::span<const Vec2> vertices) {
+    Polygon poly;
+    for (const Vec2 v : vertices) bg::append(poly.outer(), Point(v.x, v.y));
+    bg::append(poly.outer(), Point(vertices[0].x, vertices[0].y));
+    return poly;
+  };
+  bg::model::multi_polygon<Polygon> out;
+  bg::intersection(convert(p), convert(q), out);
+  return {static_cast<double>(bg::area(out)), static_cast<double>(bg::perimeter(out))};
 }
 
 // Points where the two boundaries cross, by Boost's linestring intersection.

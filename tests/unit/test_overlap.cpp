@@ -379,8 +379,26 @@ struct Comparison {
   int crossing_checked = 0;
   double worst_area = 0.0;      // |A - A_boost| / min(area p, area q)
   double worst_crossing = 0.0;  // distance / sqrt(min area)
-  int boost_missed_sliver = 0;
+  int slivers = 0;              // light contacts checked with 50 digits
+  double worst_sliver = 0.0;    // their relative area error
 };
+
+// The crossing points, when Boost's boundary intersection and ours both give exactly two
+// well separated points. A crossing of edges at angle theta is good to ~eps X / sin(theta);
+// 1e-9 of the size leaves room for rather flat crossings.
+void compare_crossings(const Poly& p, const Poly& q, const Overlap& o, double scale,
+                       Comparison& stats) {
+  const std::vector<Vec2> points = testing::reference_boundary_crossings(p, q);
+  const double length_scale = std::sqrt(scale);
+  if (points.size() != 2 || o.crossings != 2) return;
+  if (length(points[0] - points[1]) < 1e-6 * length_scale) return;  // sliver: ill-conditioned
+  const double direct = std::max(length(o.c1 - points[0]), length(o.c2 - points[1]));
+  const double swapped = std::max(length(o.c1 - points[1]), length(o.c2 - points[0]));
+  const double distance = std::min(direct, swapped) / length_scale;
+  stats.worst_crossing = std::max(stats.worst_crossing, distance);
+  ++stats.crossing_checked;
+  ASSERT_LE(distance, 1e-9);
+}
 
 // Compares one pair: area always; the crossing points when Boost's boundary intersection and
 // ours both give exactly two well separated points.
@@ -398,27 +416,28 @@ void compare_with_boost(const Poly& p, const Poly& q, Comparison& stats) {
   for (const Vec2 v : q) extent = std::max({extent, std::abs(v.x), std::abs(v.y)});
   const double area_tolerance = 64 * kEps * extent / std::sqrt(scale);
   ++stats.pairs;
-  // Boost's double-precision overlay drops some slivers of depth ~1e-8 of the size that do
-  // exist (checked against exact rational clipping: ours agreed to 1e-7 relative). Those are
-  // counted, must stay rare, and must be slivers indeed.
-  if (reference == 0.0 && o.area > 0.0 && o.area <= 1e-8 * scale) {
-    ++stats.boost_missed_sliver;
+  // Light contacts: Boost's double overlay drops slivers (see precise_overlap), so those are
+  // checked against the 50-digit computation. Each computed vertex of ours is off by ~eps X
+  // (X the coordinate extent about the clip lines' anchors, up to the wall's 1 m), so the
+  // area by ~eps X times the overlap's perimeter: that, with the same 64 for the formulae.
+  if (reference < 1e-6 * scale) {
+    const testing::PreciseOverlap precise = testing::precise_overlap(p, q);
+    ++stats.slivers;
+    ASSERT_EQ(o.area > 0.0, precise.area > 0.0) << o.area << " " << precise.area;
+    if (precise.area <= 0.0) return;
+    ++stats.overlapping;
+    const double relative = std::abs(o.area - precise.area) / precise.area;
+    stats.worst_sliver = std::max(stats.worst_sliver, relative);
+    ASSERT_LE(std::abs(o.area - precise.area), 64 * kEps * extent * precise.perimeter)
+        << o.area << " " << precise.area;
+    compare_crossings(p, q, o, scale, stats);
     return;
   }
   ASSERT_LE(error, area_tolerance) << "area " << o.area << " boost " << reference;
   stats.worst_area = std::max(stats.worst_area, error);
   if (reference <= 0.0) return;
   ++stats.overlapping;
-  const std::vector<Vec2> points = testing::reference_boundary_crossings(p, q);
-  const double length_scale = std::sqrt(scale);
-  if (points.size() != 2 || o.crossings != 2) return;
-  if (length(points[0] - points[1]) < 1e-6 * length_scale) return;  // sliver: ill-conditioned
-  const double direct = std::max(length(o.c1 - points[0]), length(o.c2 - points[1]));
-  const double swapped = std::max(length(o.c1 - points[1]), length(o.c2 - points[0]));
-  const double distance = std::min(direct, swapped) / length_scale;
-  stats.worst_crossing = std::max(stats.worst_crossing, distance);
-  ++stats.crossing_checked;
-  ASSERT_LE(distance, 1e-9);
+  compare_crossings(p, q, o, scale, stats);
 }
 
 TEST(ConvexOverlapVsBoost, RandomRegularPolygons) {
@@ -439,13 +458,13 @@ TEST(ConvexOverlapVsBoost, RandomRegularPolygons) {
     compare_with_boost(p, q, stats);
     if (::testing::Test::HasFatalFailure()) return;
   }
-  EXPECT_GT(stats.overlapping, 2000);
-  EXPECT_GT(stats.crossing_checked, 1500);
+  EXPECT_GT(stats.overlapping, 2800);
+  EXPECT_GT(stats.crossing_checked, 2000);
   std::printf(
       "regular: %d pairs, %d overlapping, %d crossings checked, worst area %.2e, worst "
-      "crossing %.2e, Boost missed %d slivers\n",
+      "crossing %.2e, %d slivers worst %.2e\n",
       stats.pairs, stats.overlapping, stats.crossing_checked, stats.worst_area,
-      stats.worst_crossing, stats.boost_missed_sliver);
+      stats.worst_crossing, stats.slivers, stats.worst_sliver);
 }
 
 TEST(ConvexOverlapVsBoost, RandomConvexHulls) {
@@ -472,13 +491,13 @@ TEST(ConvexOverlapVsBoost, RandomConvexHulls) {
     compare_with_boost(p, q, stats);
     if (::testing::Test::HasFatalFailure()) return;
   }
-  EXPECT_GT(stats.overlapping, 2000);
-  EXPECT_GT(stats.crossing_checked, 1000);
+  EXPECT_GT(stats.overlapping, 2500);
+  EXPECT_GT(stats.crossing_checked, 2000);
   std::printf(
       "hulls: %d pairs, %d overlapping, %d crossings checked, worst area %.2e, worst "
-      "crossing %.2e, Boost missed %d slivers\n",
+      "crossing %.2e, %d slivers worst %.2e\n",
       stats.pairs, stats.overlapping, stats.crossing_checked, stats.worst_area,
-      stats.worst_crossing, stats.boost_missed_sliver);
+      stats.worst_crossing, stats.slivers, stats.worst_sliver);
 }
 
 TEST(ConvexOverlapVsBoost, DecagonsAgainstWalls) {
@@ -504,13 +523,13 @@ TEST(ConvexOverlapVsBoost, DecagonsAgainstWalls) {
     }
     if (::testing::Test::HasFatalFailure()) return;
   }
-  EXPECT_GT(stats.overlapping, 1300);
-  EXPECT_GT(stats.crossing_checked, 1000);
+  EXPECT_GT(stats.overlapping, 1900);
+  EXPECT_GT(stats.crossing_checked, 1400);
   std::printf(
       "walls: %d pairs, %d overlapping, %d crossings checked, worst area %.2e, worst "
-      "crossing %.2e, Boost missed %d slivers\n",
+      "crossing %.2e, %d slivers worst %.2e\n",
       stats.pairs, stats.overlapping, stats.crossing_checked, stats.worst_area,
-      stats.worst_crossing, stats.boost_missed_sliver);
+      stats.worst_crossing, stats.slivers, stats.worst_sliver);
 }
 
 TEST(ConvexOverlapVsBoost, CrossingCountMatchesForDeepOverlaps) {
