@@ -23,6 +23,9 @@ struct Overlap {
   // The two points where the boundaries cross: the contact line is c1-c2, the contact point its
   // midpoint. When the boundaries cross at more than two points (deep, unphysical overlaps),
   // these are the two crossings farthest apart.
+  // Orientation: walking the overlap counter-clockwise, p's boundary runs from c1 to c2, so
+  // perp(c2 - c1) points from q towards p (the direction of the force on p). Where an edge of
+  // p lies exactly on an edge of q, that stretch counts as p's boundary.
   Vec2 c1;
   Vec2 c2;
   // Number of boundary crossings found (0 when apart or when one polygon contains the other).
@@ -32,7 +35,8 @@ struct Overlap {
   bool contained = false;
 };
 
-// Overlap of convex polygons p and q, both counter-clockwise (world coordinates).
+// Overlap of convex polygons p and q, both counter-clockwise (world coordinates), each with
+// 3..kMaxPolygonVertices vertices (std::invalid_argument otherwise). No heap allocation.
 Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache);
 
 // The same without a warm start.
