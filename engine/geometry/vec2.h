@@ -30,7 +30,8 @@ inline constexpr double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 inline constexpr double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 // a rotated by +90 degrees (counter-clockwise).
 inline constexpr Vec2 perp(Vec2 a) { return {-a.y, a.x}; }
-inline double length(Vec2 a) { return std::hypot(a.x, a.y); }
+// Plain sqrt, not std::hypot: coordinates here are far from overflow and hypot is 5x slower.
+inline double length(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 inline constexpr double length_squared(Vec2 a) { return a.x * a.x + a.y * a.y; }
 // a rotated by the angle whose cosine and sine are c and s.
 inline constexpr Vec2 rotate(Vec2 a, double c, double s) {
