@@ -23,7 +23,7 @@ TEST(RegularPolygon, VertexZeroOnPositiveXAxisAndCounterClockwise) {
   ASSERT_EQ(deca.size(), 10u);
   EXPECT_DOUBLE_EQ(deca[0].x, 0.009);
   EXPECT_DOUBLE_EQ(deca[0].y, 0.0);
-  for (const Vec2 v : deca) EXPECT_NEAR(length(v), 0.009, 1e-18);
+  for (const Vec2 v : deca) EXPECT_NEAR(length(v), 0.009, 1e-17);  // a few ulp of 0.009
   EXPECT_GT(deca[1].y, 0.0);  // counter-clockwise
   EXPECT_TRUE(is_convex_ccw(deca));
 }
