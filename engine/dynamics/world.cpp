@@ -406,7 +406,7 @@ void World::report_non_finite() const {
                         format_time(time_ + config_.time_step) + " s: the integration is unstable");
 }
 
-void World::initialize(Vec2 gravity) {
+void World::prepare_broad_phase() {
   const std::size_t n = shape_of_body_.size();
   velocity_.assign(3 * n, 0.0);
   acceleration_.assign(3 * n, 0.0);
@@ -416,6 +416,48 @@ void World::initialize(Vec2 gravity) {
   for (const Wall& wl : walls_) wall_boxes.push_back(wl.box);
   broad_phase_.reset(radius_, wall_boxes,
                      n > 0 ? config_.broad_phase_margin_fraction * smallest : 0.0);
+  contacts_.clear();
+}
+
+World::Snapshot World::snapshot() const {
+  Snapshot s;
+  s.state = state_;
+  s.time = time_;
+  s.steps = steps_;
+  for (const ContactRecord& c : contacts_) {
+    if (c.touching) s.histories.emplace_back(c.pair, c.history);
+  }
+  return s;
+}
+
+void World::restore(const Snapshot& snapshot) {
+  const std::size_t n = shape_of_body_.size();
+  if (snapshot.state.size() != 3 * n || snapshot.state.kind != state_.kind ||
+      snapshot.state.time_step != state_.time_step) {
+    throw std::invalid_argument(
+        "the checkpoint does not fit this scene (body count, integrator or time step differ)");
+  }
+  state_ = snapshot.state;
+  time_ = snapshot.time;
+  steps_ = snapshot.steps;
+  prepare_broad_phase();
+  update_vertices();
+  update_contacts();
+  // Give the touching pairs their springs back; both lists are sorted by pair.
+  std::size_t h = 0;
+  for (ContactRecord& c : contacts_) {
+    while (h < snapshot.histories.size() && snapshot.histories[h].first.key() < c.pair.key()) ++h;
+    if (h < snapshot.histories.size() && snapshot.histories[h].first.key() == c.pair.key()) {
+      c.history = snapshot.histories[h].second;
+      c.touching = true;
+    }
+  }
+  initialized_ = true;
+}
+
+void World::initialize(Vec2 gravity) {
+  const std::size_t n = shape_of_body_.size();
+  prepare_broad_phase();
   for (std::size_t c = 0; c < 3 * n; ++c) velocity_[c] = state_.r[1][c] / config_.time_step;
   update_vertices();
   update_contacts();

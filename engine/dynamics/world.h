@@ -131,8 +131,23 @@ class World {
   // The full dynamic state, for checkpoints.
   const IntegratorState& integrator_state() const { return state_; }
 
+  // Everything the next step reads: all Gear derivatives, the histories of the touching
+  // contacts (keyed by pair), the clock. The broad phase and the narrow-phase warm start are
+  // rebuilt on restore; neither changes results (contacts are summed in pair order).
+  struct Snapshot {
+    IntegratorState state;
+    std::vector<std::pair<BodyPair, ContactHistory>> histories;  // sorted by pair
+    double time = 0.0;
+    std::uint64_t steps = 0;
+  };
+  Snapshot snapshot() const;
+  // Restores a snapshot taken from a world built from the same scene. Throws
+  // std::invalid_argument if the snapshot does not fit (body count, integrator).
+  void restore(const Snapshot& snapshot);
+
  private:
   void initialize(Vec2 gravity);
+  void prepare_broad_phase();
   void update_vertices();
   void update_contacts();
   void compute_accelerations(Vec2 gravity);

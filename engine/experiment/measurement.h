@@ -2,6 +2,9 @@
 
 #include "engine/dynamics/world.h"
 #include "engine/experiment/scene.h"
+#include "engine/experiment/tap_record.h"
+
+#include <array>
 
 namespace edwards {
 
@@ -15,5 +18,16 @@ struct VolumeFraction {
 };
 
 VolumeFraction measure_volume_fraction(const World& world, const TestVolume& square);
+
+// Extensive stress (Love-Weber, paper-notes): S_ij = sum over grains p whose centroid lies in
+// the square of sum over their contacts c of (s_c - x_p)_i f^c_j, f^c the force on p, from the
+// contacts of the last force evaluation. {sxx, sxy, syx, syy} in N m; compression gives
+// negative diagonal components.
+std::array<double, 4> measure_stress(const World& world, const TestVolume& square);
+
+// Cumulative counts of small and large grains below heights 0, d, 2d, ... up to the top of the
+// pile (d the largest grain diameter). Small: circumradius below the mean of the smallest and
+// largest circumradius present.
+SegregationProfile measure_segregation(const World& world);
 
 }  // namespace edwards

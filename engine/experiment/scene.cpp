@@ -364,8 +364,12 @@ Vec2 gravity_from(const Object& scene) {
 // Keys each protocol kind takes; a key of another kind is reported as such, not as unknown.
 // Namespace-scope lists, since a returned braced list would not outlive the return.
 const Names kNoneKeys = {"kind", "duration"};
-const Names kNegativeGKeys = {"kind", "pulse_accel", "pulse_duration", "period", "taps", "settle"};
-const Names kRotatingGKeys = {"kind", "omega", "frequency", "rest", "taps", "settle"};
+const Names kNegativeGKeys = {"kind",        "pulse_accel", "pulse_duration",     "period",
+                              "taps",        "settle",      "rest_window",        "rest_speed",
+                              "rest_phi_tolerance", "preparation_time"};
+const Names kRotatingGKeys = {"kind",        "omega",       "frequency",          "rest",
+                              "taps",        "settle",      "rest_window",        "rest_speed",
+                              "rest_phi_tolerance", "preparation_time"};
 
 Names protocol_keys(ProtocolKind kind) {
   switch (kind) {
@@ -379,8 +383,10 @@ Names protocol_keys(ProtocolKind kind) {
   return kNoneKeys;
 }
 
-const Names kAllProtocolKeys = {"kind",  "duration",  "pulse_accel", "pulse_duration", "period",
-                                "omega", "frequency", "rest",        "taps",           "settle"};
+const Names kAllProtocolKeys = {"kind",        "duration",    "pulse_accel",        "pulse_duration",
+                                "period",      "omega",       "frequency",          "rest",
+                                "taps",        "settle",      "rest_window",        "rest_speed",
+                                "rest_phi_tolerance", "preparation_time"};
 
 ProtocolKind protocol_kind_from(const Object& protocol) {
   const std::size_t i =
@@ -462,6 +468,12 @@ ProtocolSpec protocol_from(const Object& scene) {
         to_choice(protocol.at("settle"), protocol.path("settle"), {"fixed", "adaptive"});
     spec.settle = i == 0 ? SettleMode::kFixed : SettleMode::kAdaptive;
   }
+  spec.rest_window = protocol.number("rest_window", Range::kPositive, spec.rest_window);
+  spec.rest_speed = protocol.number("rest_speed", Range::kPositive, spec.rest_speed);
+  spec.rest_phi_tolerance =
+      protocol.number("rest_phi_tolerance", Range::kPositive, spec.rest_phi_tolerance);
+  spec.preparation_time =
+      protocol.number("preparation_time", Range::kPositive, spec.preparation_time);
   return spec;
 }
 

@@ -78,6 +78,14 @@ struct ProtocolSpec {
   double rest = 3.0;            // rotating_g: s at rest after each turn
   int taps = 0;                 // negative_g, rotating_g
   SettleMode settle = SettleMode::kFixed;
+  // The rest criterion (paper: residual motion changes phi by less than 1e-5): over the last
+  // `rest_window` seconds phi changed by less than `rest_phi_tolerance` and the grains' rms
+  // speed sqrt(2 KE / M) is below `rest_speed`.
+  double rest_window = 0.1;          // s
+  double rest_phi_tolerance = 1e-5;
+  double rest_speed = 1e-4;          // m/s
+  // Longest pouring-and-settling before the first tap (it ends earlier at rest).
+  double preparation_time = 10.0;    // s
 };
 
 struct TestVolume {

@@ -305,7 +305,8 @@ TEST(Scene, UnknownKeysAreNamedByPath) {
   });
   EXPECT_EQ(error_message(edited(example, "/protocol/pulse_acel", 1)),
             "protocol.pulse_acel: unknown key; expected one of: kind, pulse_accel, "
-            "pulse_duration, period, taps, settle");
+            "pulse_duration, period, taps, settle, rest_window, rest_speed, rest_phi_tolerance, "
+            "preparation_time");
   EXPECT_EQ(error_message(edited(example, "/box/depth", 1)),
             "box.depth: unknown key; expected one of: width, height, wall_height, "
             "wall_thickness");
