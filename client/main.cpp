@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", edwards::version_string());
   app.require_subcommand(1);
   edwards::cli::add_run_command(app);
+  edwards::cli::add_convergence_command(app);
   edwards::cli::add_analyze_command(app);
   CLI11_PARSE(app, argc, argv);
   return 0;

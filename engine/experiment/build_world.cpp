@@ -37,10 +37,12 @@ void add_box(const BoxSpec& box, World& world) {
   world.set_container(c);
 }
 
-void check_time_step(const Scene& scene, const World& world) {
+}  // namespace
+
+void check_time_step(const Scene& scene, const World& world, const BuildOptions& options) {
   const World::ContactTime t = world.shortest_contact_time();
   const double steps = t.seconds / scene.time_step;
-  if (steps < kMinStepsPerContact) {
+  if (options.check_steps_per_contact && steps < kMinStepsPerContact) {
     std::ostringstream m;
     m.precision(3);
     m << "time step " << scene.time_step << " s resolves the shortest contact (" << t.pair
@@ -49,6 +51,7 @@ void check_time_step(const Scene& scene, const World& world) {
       << " steps per contact)";
     throw SceneError("time_step", m.str());
   }
+  if (!options.check_stability) return;
   const World::DampingRate rate = world.largest_damping_rate(kStabilityContacts);
   const bool gear = scene.integrator == IntegratorKind::kGear6;
   const double limit = gear ? kGear6DampingLimit : kVerletDampingLimit;
@@ -67,9 +70,7 @@ void check_time_step(const Scene& scene, const World& world) {
   }
 }
 
-}  // namespace
-
-World build_world(const Scene& scene) {
+World build_world(const Scene& scene, const BuildOptions& options) {
   World world(world_config(scene));
   if (scene.box) add_box(*scene.box, world);
   Random random(scene.seed);
@@ -80,7 +81,7 @@ World build_world(const Scene& scene) {
     const int shape = world.add_regular_shape(b.sides, b.circumradius);
     world.add_body(shape, b.position, b.angle, b.velocity, b.omega);
   }
-  check_time_step(scene, world);
+  check_time_step(scene, world, options);
   return world;
 }
 

@@ -16,11 +16,21 @@ inline constexpr double kVerletDampingLimit = 1.0;
 // Contacts per grain assumed in that check: a small grain caged by six neighbours.
 inline constexpr int kStabilityContacts = 6;
 
+// Which time-step checks build_world applies. The default refuses both failures; a convergence
+// study turns the stability check off to show what an unstable combination does.
+struct BuildOptions {
+  bool check_steps_per_contact = true;
+  bool check_stability = true;
+};
+
 // Builds the world of a scene: walls of the box, exactly placed bodies, then the grains placed
 // from the seed (body ids in that order). Refuses (SceneError "time_step") a time step that
 // resolves the shortest contact with fewer than kMinStepsPerContact steps, or that the chosen
-// integrator cannot damp stably, saying which time step would do.
-World build_world(const Scene& scene);
+// integrator cannot damp stably, saying which time step would do (each as `options` asks).
+World build_world(const Scene& scene, const BuildOptions& options = {});
+
+// The checks of build_world on an already built world of `scene`.
+void check_time_step(const Scene& scene, const World& world, const BuildOptions& options = {});
 
 // The scene's test square, or the default one: centred between the side walls, lower edge two
 // largest grain diameters above the floor, edge min(0.4 m, width - 4 diameters).
