@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,9 +22,9 @@ struct ConvergenceArgs {
   std::string scene_path;
   std::vector<double> time_steps{1e-4, 5e-5, 2.5e-5, 1e-5, 5e-6};
   std::vector<std::string> integrators{"gear6", "verlet"};
-  double reference_time_step = 0.0;
+  std::optional<double> reference_time_step;
   std::string reference_integrator = "gear6";
-  double duration = 0.0;
+  std::optional<double> duration;
   std::string csv_path;
   bool allow_unstable = false;
   bool no_reference_check = false;
@@ -108,8 +109,15 @@ int run(const ConvergenceArgs& args) {
     }
     options.reference_integrator =
         integrator_from_name(args.reference_integrator, "--reference-integrator");
-    options.reference_time_step = args.reference_time_step;
-    options.duration = args.duration;
+    // Checked here rather than by CLI11, whose range message prints DBL_MAX in full.
+    auto positive = [](const std::optional<double>& value, const char* option) {
+      if (value && !(*value > 0.0 && std::isfinite(*value))) {
+        throw SceneError(option, "must be a positive number of seconds");
+      }
+      return value.value_or(0.0);
+    };
+    options.reference_time_step = positive(args.reference_time_step, "--reference-time-step");
+    options.duration = positive(args.duration, "--duration");
     options.allow_unstable = args.allow_unstable;
     options.check_reference = !args.no_reference_check;
     if (!args.quiet) {
@@ -144,20 +152,17 @@ void add_convergence_command(CLI::App& app) {
       ->required();
   cmd->add_option("--time-steps", args->time_steps, "Time steps (s), comma separated")
       ->delimiter(',')
-      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--integrators", args->integrators, "Integrators: gear6, verlet")
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--reference-time-step", args->reference_time_step,
-                  "Time step of the reference run (default: the smallest / 10)")
-      ->check(CLI::PositiveNumber);
+                  "Time step of the reference run (default: the smallest / 10)");
   cmd->add_option("--reference-integrator", args->reference_integrator,
                   "Integrator of the reference run")
       ->capture_default_str();
   cmd->add_option("--duration", args->duration,
-                  "Integrated time (s; default: the scene's protocol.duration)")
-      ->check(CLI::PositiveNumber);
+                  "Integrated time (s; default: the scene's protocol.duration)");
   cmd->add_option("--csv", args->csv_path, "Write the rows as CSV");
   cmd->add_flag("--allow-unstable", args->allow_unstable,
                 "Run time steps the integrator cannot damp stably (still refuses fewer than 10 "

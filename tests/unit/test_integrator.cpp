@@ -21,7 +21,7 @@ double exact_position(double t) {
 
 double acceleration(double x, double v) { return -kW0 * kW0 * x - 2.0 * kZeta * kW0 * v; }
 
-double position_error(IntegratorKind kind, double dt, double t_end) {
+double position_error(IntegratorKind kind, double dt, double t_end, bool exact_start = true) {
   IntegratorState s;
   s.kind = kind;
   s.time_step = dt;
@@ -35,7 +35,7 @@ double position_error(IntegratorKind kind, double dt, double t_end) {
   for (std::size_t k = 0; k < 6; ++k) {
     if (k >= 2) derivative[k] = acceleration(derivative[k - 2], derivative[k - 1]);
     if (k > 0) scale *= dt / static_cast<double>(k);
-    s.r[k][0] = derivative[k] * scale;
+    s.r[k][0] = k < 3 || exact_start ? derivative[k] * scale : 0.0;
   }
   std::vector<double> a{acceleration(1.0, 0.0)};
   std::vector<double> v(1);
@@ -48,9 +48,10 @@ double position_error(IntegratorKind kind, double dt, double t_end) {
   return std::abs(s.r[0][0] - exact_position(steps * dt));
 }
 
-double observed_order(IntegratorKind kind, double dt) {
+double observed_order(IntegratorKind kind, double dt, bool exact_start = true) {
   const double t_end = 5.0;
-  return std::log2(position_error(kind, dt, t_end) / position_error(kind, dt / 2, t_end));
+  return std::log2(position_error(kind, dt, t_end, exact_start) /
+                   position_error(kind, dt / 2, t_end, exact_start));
 }
 
 TEST(Integrator, Gear6ConvergesWithOrderFive) {
@@ -61,6 +62,13 @@ TEST(Integrator, Gear6ConvergesWithOrderFive) {
   // And it is far more accurate than Verlet at the same step.
   EXPECT_LT(position_error(IntegratorKind::kGear6, 0.01, 5.0),
             1e-3 * position_error(IntegratorKind::kVerlet, 0.01, 5.0));
+}
+
+TEST(Integrator, Gear6StartedWithZeroHigherDerivativesIsOnlySecondOrder) {
+  // r3..r5 = 0 at the start while a velocity-dependent force acts: an O(dt^2) start-up error
+  // that never decays (docs/convergence.md). The world starts so, exact only in free flight.
+  const double order = observed_order(IntegratorKind::kGear6, 0.02, false);
+  EXPECT_NEAR(order, 2.0, 0.2);
 }
 
 TEST(Integrator, VerletConvergesWithOrderTwo) {
@@ -82,6 +90,56 @@ TEST(Integrator, Gear6IntegratesConstantAccelerationExactly) {
   }
   EXPECT_NEAR(s.r[0][0], -0.5 * 9.81 * 1.0, 1e-12);
   EXPECT_NEAR(s.r[1][0] / s.time_step, -9.81, 1e-11);
+}
+
+// Pure damping x'' = -lambda x', started exactly (x^(k) = (-lambda)^(k-1) v0): does |v| grow
+// over many steps at h = lambda dt?
+bool damping_grows(IntegratorKind kind, double h) {
+  IntegratorState s;
+  s.kind = kind;
+  s.time_step = 1.0;  // so lambda = h
+  s.resize(1);
+  double derivative = 1.0;  // v0
+  double factorial = 1.0;
+  for (std::size_t k = 1; k < 6; ++k) {
+    factorial *= static_cast<double>(k);
+    s.r[k][0] = derivative / factorial;
+    derivative *= -h;
+  }
+  std::vector<double> a(1);
+  std::vector<double> v(1);
+  for (int k = 0; k < 4000; ++k) {
+    predict(s, v);
+    a[0] = -h * v[0];
+    correct(s, a);
+    if (!(std::abs(s.r[1][0]) < 1e6)) return true;
+  }
+  return std::abs(s.r[1][0]) > 1.0;
+}
+
+// The smallest h = lambda dt at which the damped velocity grows: bisection between a stable
+// and an unstable value.
+double damping_limit(IntegratorKind kind) {
+  double stable = 1e-3;
+  double unstable = 4.0;
+  EXPECT_FALSE(damping_grows(kind, stable));
+  EXPECT_TRUE(damping_grows(kind, unstable));
+  for (int k = 0; k < 40; ++k) {
+    const double mid = 0.5 * (stable + unstable);
+    (damping_grows(kind, mid) ? unstable : stable) = mid;
+  }
+  return stable;
+}
+
+TEST(Integrator, Gear6DampsStablyOnlyBelowTheLimitBuildWorldUses) {
+  // build_world refuses damping rate x dt above kGear6DampingLimit = 0.164; measured 0.1650.
+  EXPECT_NEAR(damping_limit(IntegratorKind::kGear6), 0.164, 0.005);
+}
+
+TEST(Integrator, VerletDampsStablyUpToOne) {
+  // Velocity Verlet with the force at v + a dt: an eigenvalue reaches -1 at lambda dt = 1
+  // (measured 1.0016: growth that slow needs more than 4000 steps to show).
+  EXPECT_NEAR(damping_limit(IntegratorKind::kVerlet), 1.0, 0.02);
 }
 
 }  // namespace
