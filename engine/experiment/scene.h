@@ -83,7 +83,10 @@ struct ProtocolSpec {
   // speed sqrt(2 KE / M) is below `rest_speed`.
   double rest_window = 0.1;          // s
   double rest_phi_tolerance = 1e-5;
-  double rest_speed = 1e-4;          // m/s
+  // Measured: this model's piles keep a residual rms speed of about 1 mm/s after settling
+  // (the chord-midpoint contact lets faces rock, docs/physics.md) while phi wanders by ~1e-5
+  // per 0.1 s; the speed bound guards against measuring a flowing pile (0.1-1 m/s).
+  double rest_speed = 5e-3;          // m/s
   // Longest pouring-and-settling before the first tap (it ends earlier at rest).
   double preparation_time = 10.0;    // s
 };
