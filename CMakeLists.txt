@@ -48,6 +48,7 @@ endif()
 set(EDWARDS_VERSION_STRING "${PROJECT_VERSION}+${EDWARDS_GIT_DESCRIBE}")
 
 add_subdirectory(engine)
+add_subdirectory(storage)
 add_subdirectory(client)
 if(EDWARDS_BUILD_TESTS)
   enable_testing()

@@ -4,7 +4,7 @@ include(GoogleTest)
 # Fast unit and physics tests: every tests/unit/*.cpp goes into one binary.
 file(GLOB EDWARDS_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(edwards_unit_tests ${EDWARDS_UNIT_TESTS})
-target_link_libraries(edwards_unit_tests PRIVATE edwards_engine edwards_analysis GTest::gtest_main
+target_link_libraries(edwards_unit_tests PRIVATE edwards_engine edwards_storage edwards_analysis GTest::gtest_main
                       GTest::gmock Boost::boost edwards_warnings)
 target_compile_definitions(edwards_unit_tests PRIVATE
                            EDWARDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
