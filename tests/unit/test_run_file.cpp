@@ -10,6 +10,7 @@
 #include <functional>
 #include <limits>
 
+#include "engine/experiment/tap_csv.h"
 #include "storage/run_file.h"
 #include "temp_dir.h"
 
@@ -230,6 +231,59 @@ TEST(RunFile, SchemaIsWalWithVersionOne) {
   sqlite::Statement v = db.prepare("PRAGMA user_version");
   ASSERT_TRUE(v.step());
   EXPECT_EQ(v.column_int64(0), 1);
+}
+
+TEST(RunFile, AReaderSeesEachTapAsSoonAsItIsStored) {
+  // The server reads a run file while the runner writes it (WAL: neither blocks the other).
+  TempDir dir;
+  RunFile writer = RunFile::create(dir.file("run.sqlite"), a_scene(), 1, "v");
+  const RunFile reader = RunFile::open(dir.file("run.sqlite"));
+  for (std::int32_t k = 1; k <= 3; ++k) {
+    writer.on_tap(a_tap(k));
+    EXPECT_EQ(reader.taps().size(), static_cast<std::size_t>(k));
+  }
+}
+
+TEST(RunFile, AgreesWithTheCsvBitForBit) {
+  // shared/interfaces.md: analyses of TAPS.csv and of the database must agree.
+  TempDir dir;
+  RunFile run = RunFile::create(dir.file("run.sqlite"), a_scene(), 1, "v");
+  TapCsvWriter csv(dir.file("taps.csv"), true);
+  for (std::int32_t k = 1; k <= 20; ++k) {
+    TapRecord r = a_tap(k);
+    r.phi = std::sqrt(0.6 + 0.01 * k);
+    r.stress = std::array<double, 4>{std::exp(-k / 3.0), -std::log(1.0 + k), 1e-17 * k, 0.1 * k};
+    for (TapSink* sink : std::initializer_list<TapSink*>{&run, &csv}) sink->on_tap(r);
+  }
+  csv.close();
+  const auto taps = run.taps();
+  std::ifstream in(dir.file("taps.csv"));
+  std::string line;
+  std::getline(in, line);
+  for (const TapRecord& r : taps) {
+    ASSERT_TRUE(std::getline(in, line));
+    std::vector<double> fields;
+    for (const char* p = line.c_str();;) {
+      char* end = nullptr;
+      fields.push_back(std::strtod(p, &end));
+      if (*end != ',') break;
+      p = end + 1;
+    }
+    ASSERT_EQ(fields.size(), 10u) << line;
+    const double expected[] = {static_cast<double>(r.tap),
+                               r.phi,
+                               r.phi_left,
+                               r.phi_right,
+                               r.kinetic_energy,
+                               r.at_rest ? 1.0 : 0.0,
+                               (*r.stress)[0],
+                               (*r.stress)[1],
+                               (*r.stress)[2],
+                               (*r.stress)[3]};
+    for (std::size_t c = 0; c < 10; ++c) {
+      EXPECT_EQ(bits(fields[c]), bits(expected[c])) << "tap " << r.tap << " column " << c;
+    }
+  }
 }
 
 TEST(RunFile, AKilledWriterLeavesEveryCommittedTap) {
