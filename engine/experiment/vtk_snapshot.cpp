@@ -160,7 +160,8 @@ void write_vtk_snapshot(const World& world, const std::string& path) {
     polys_data.add(static_cast<long long>(w), 1, 0, 0.0, 4, {}, 0.0, 0.0, 0.0, {});
   }
 
-  // Cell data runs over Verts, Lines, Strips, Polys in that order.
+  // Cell ids (and so cell data) run over the Verts, then the Lines, then the Polys and Strips;
+  // with no Verts or Strips here, the contacts come first.
   CellArrays cells = std::move(lines_data);
   auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
   append(cells.id, polys_data.id);

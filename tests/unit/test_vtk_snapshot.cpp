@@ -138,17 +138,36 @@ TEST(VtkSnapshot, CountsOfPointsCellsAndCellValuesAgree) {
   EXPECT_EQ(a.at("FieldData/TimeValue").values, (std::vector<double>{w.time()}));
 }
 
-TEST(VtkSnapshot, IsWellFormedXml) {
+TEST(VtkSnapshot, IsWellFormedXmlAndVtkReadsIt) {
   if (!std::filesystem::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
   TempDir dir;
   const std::string path = dir.file("snapshot.vtp");
+  const std::string script = dir.file("check.py");
   write_vtk_snapshot(touching_world(), path);
-  const std::string command =
-      "/usr/bin/python3 -c \"import sys, xml.etree.ElementTree as E; "
-      "r = E.parse(sys.argv[1]).getroot(); "
-      "p = r.find('PolyData/Piece'); "
-      "sys.exit(0 if r.get('type') == 'PolyData' and p is not None else 1)\" '" +
-      path + "'";
+  // Well-formed XML always; where VTK's Python bindings are installed (python3-vtk9), also
+  // what VTK's own reader makes of it: 2 lines, 3 polygons, every cell array one per cell.
+  std::ofstream(script) << R"py(import sys
+import xml.etree.ElementTree as E
+root = E.parse(sys.argv[1]).getroot()
+assert root.get("type") == "PolyData" and root.find("PolyData/Piece") is not None
+try:
+    import vtk
+except ImportError:
+    sys.exit(0)
+r = vtk.vtkXMLPolyDataReader()
+r.SetFileName(sys.argv[1])
+r.Update()
+assert r.GetErrorCode() == 0
+d = r.GetOutput()
+assert (d.GetNumberOfLines(), d.GetNumberOfPolys(), d.GetNumberOfPoints()) == (2, 3, 24)
+c = d.GetCellData()
+assert c.GetNumberOfArrays() == 10
+for k in range(c.GetNumberOfArrays()):
+    assert c.GetArray(k).GetNumberOfTuples() == 5, c.GetArray(k).GetName()
+assert [c.GetArray("id").GetValue(k) for k in range(5)] == [-1, -1, 0, 1, 0]
+assert d.GetCell(0).GetNumberOfPoints() == 3 or d.GetCell(1).GetNumberOfPoints() == 3
+)py";
+  const std::string command = "/usr/bin/python3 '" + script + "' '" + path + "'";
   EXPECT_EQ(std::system(command.c_str()), 0);
 }
 
