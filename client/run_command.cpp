@@ -1,4 +1,5 @@
-// `edwards run SCENE`: runs a scene locally.
+// `edwards run SCENE` and `edwards run --resume RUN.sqlite`: runs a scene locally;
+// `edwards snapshot`: writes a configuration as VTK PolyData.
 #include <unistd.h>
 
 #include <atomic>
@@ -6,14 +7,23 @@
 #include <csignal>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "client/commands.h"
+#include "engine/analysis/stats.h"
 #include "engine/experiment/build_world.h"
+#include "engine/experiment/checkpoint.h"
 #include "engine/experiment/measurement.h"
 #include "engine/experiment/run_plain.h"
 #include "engine/experiment/scene.h"
+#include "engine/experiment/tap_csv.h"
+#include "engine/experiment/tapping.h"
 #include "engine/experiment/trace.h"
+#include "engine/experiment/vtk_snapshot.h"
+#include "engine/version.h"
+#include "storage/run_file.h"
 
 namespace edwards::cli {
 
@@ -23,17 +33,29 @@ std::atomic<bool> g_stop{false};
 
 void on_signal(int /*signal*/) { g_stop.store(true); }
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
 struct RunArgs {
   std::string scene_path;
+  std::string resume_path;
+  std::string out_path;
+  std::string csv_path;
   std::string trace_path;
+  std::string snapshot_path;
   int trace_every = 100;
 };
 
-class Progress {
+// Progress of a plain integration on stderr: a rewritten line on a terminal, a line every 10 %
+// otherwise.
+class PlainProgress {
  public:
-  Progress(double duration, int bodies)
+  PlainProgress(double duration, int bodies)
       : duration_(duration), bodies_(bodies), terminal_(isatty(STDERR_FILENO) == 1),
-        start_(std::chrono::steady_clock::now()) {}
+        start_(Clock::now()) {}
 
   void report(const World& world) {
     const double wall = seconds_since(start_);
@@ -47,7 +69,8 @@ class Progress {
     next_fraction_ = fraction + 0.1;
     const double rate = static_cast<double>(world.step_count()) / wall;
     const double left = rate > 0 ? (duration_ - world.time()) / world.time_step() / rate : 0.0;
-    std::fprintf(stderr, "%st = %.3f / %.3f s  %.0f steps/s (%.3g particle-steps/s)  KE %.3e J  "
+    std::fprintf(stderr,
+                 "%st = %.3f / %.3f s  %.0f steps/s (%.3g particle-steps/s)  KE %.3e J  "
                  "%d contacts  %.0f s left%s",
                  terminal_ ? "\r" : "", world.time(), duration_, rate, rate * bodies_,
                  world.kinetic_energy(), world.touching_contact_count(), left,
@@ -55,73 +78,240 @@ class Progress {
     if (terminal_ && fraction >= 1.0) std::fputc('\n', stderr);
   }
 
-  static double seconds_since(std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  }
-
  private:
   double duration_;
   int bodies_;
   bool terminal_;
-  std::chrono::steady_clock::time_point start_;
+  Clock::time_point start_;
   double last_ = -1.0;
   double next_fraction_ = 0.0;
 };
 
-int run(const RunArgs& args) {
-  try {
-    const Scene scene = load_scene_file(args.scene_path);
-    if (scene.protocol.kind != ProtocolKind::kNone) {
-      std::fprintf(stderr,
-                   "edwards: protocol.kind: tapping protocols are not implemented yet in this "
-                   "version; only \"none\" runs\n");
-      return 2;
+// Progress of a tapping run: taps done, phi of the last tap, running mean +- 95 % confidence
+// (textbook, uncorrected), steps per second, time left.
+class TapProgress {
+ public:
+  TapProgress(const World& world, int taps_total, int taps_before)
+      : world_(world), taps_total_(taps_total), taps_before_(taps_before),
+        terminal_(isatty(STDERR_FILENO) == 1), start_(Clock::now()),
+        start_steps_(world.step_count()) {}
+
+  void on_tap(const TapRecord& tap) {
+    phi_.push_back(tap.phi);
+    if (!tap.at_rest) ++not_at_rest_;
+    print(true);
+  }
+  void on_step() {
+    if (terminal_) print(false);
+  }
+  int not_at_rest() const { return not_at_rest_; }
+
+ private:
+  void print(bool tap_done) {
+    const double wall = seconds_since(start_);
+    if (!tap_done && wall - last_ < 0.5) return;
+    last_ = wall;
+    const double rate = static_cast<double>(world_.step_count() - start_steps_) / wall;
+    const int done = taps_before_ + static_cast<int>(phi_.size());
+    std::string stats = "preparing";
+    if (!phi_.empty()) {
+      const double m = analysis::mean(phi_);
+      char buffer[160];
+      if (phi_.size() >= 2) {
+        const double s = analysis::standard_deviation(phi_);
+        const analysis::Interval ci =
+            analysis::mean_ci95(m, s, static_cast<double>(phi_.size()));
+        std::snprintf(buffer, sizeof(buffer), "phi %.6f  mean %.6f +- %.6f", phi_.back(), m,
+                      ci.half_width());
+      } else {
+        std::snprintf(buffer, sizeof(buffer), "phi %.6f", phi_.back());
+      }
+      stats = buffer;
     }
-    World world = build_world(scene);
-    std::unique_ptr<TraceWriter> trace;
-    if (!args.trace_path.empty()) trace = std::make_unique<TraceWriter>(args.trace_path);
+    const double per_tap = phi_.empty() ? 0.0 : wall / static_cast<double>(phi_.size());
+    const double left = per_tap * (taps_total_ - done);
+    std::fprintf(stderr, "%stap %d / %d  %s  %.0f steps/s  %s%s", terminal_ ? "\r" : "", done,
+                 taps_total_, stats.c_str(), rate,
+                 phi_.empty() ? "" : (std::to_string(static_cast<long>(left)) + " s left").c_str(),
+                 terminal_ ? "   " : "\n");
+    if (terminal_ && tap_done && done == taps_total_) std::fputc('\n', stderr);
+  }
+
+  const World& world_;
+  int taps_total_;
+  int taps_before_;
+  bool terminal_;
+  Clock::time_point start_;
+  std::uint64_t start_steps_;
+  double last_ = -1.0;
+  std::vector<double> phi_;
+  int not_at_rest_ = 0;
+};
+
+void print_summary(const Scene& scene, const World& world, double wall) {
+  std::printf("scene %s: %d grains, %llu steps (t = %.4f s) in %.2f s wall, %.3g particle-steps/s\n",
+              scene.name.c_str(), world.body_count(),
+              static_cast<unsigned long long>(world.step_count()), world.time(), wall,
+              static_cast<double>(world.step_count()) * world.body_count() / wall);
+  std::printf("kinetic energy %.4e J, %d contacts, %llu broad-phase rebuilds\n",
+              world.kinetic_energy(), world.touching_contact_count(),
+              static_cast<unsigned long long>(world.broad_phase_rebuilds()));
+  if (!scene.box) return;
+  const TestVolume square = test_volume_of(scene);
+  if (!(square.size > 0.0)) return;
+  const VolumeFraction phi = measure_volume_fraction(world, square);
+  std::printf("phi = %.6f (left %.6f, right %.6f) in the square x = %g, y = %g, size %g m\n",
+              phi.phi, phi.phi_left, phi.phi_right, square.x, square.y, square.size);
+}
+
+int run_plain_scene(const Scene& scene, World& world, const RunArgs& args) {
+  if (!args.out_path.empty() || !args.csv_path.empty()) {
+    throw SceneError("protocol.kind",
+                     "--out and --csv record taps; protocol \"none\" has none (use --trace)");
+  }
+  std::unique_ptr<TraceWriter> trace;
+  if (!args.trace_path.empty()) trace = std::make_unique<TraceWriter>(args.trace_path);
+  PlainProgress progress(scene.protocol.duration, world.body_count());
+  PlainRunOptions options;
+  options.trace = trace.get();
+  options.trace_every = args.trace_every;
+  options.progress = [&progress](const World& w) { progress.report(w); };
+  options.progress_every = 200;
+  options.stop = &g_stop;
+  const auto start = Clock::now();
+  const bool finished = run_plain(scene, world, options);
+  const double wall = seconds_since(start);
+  if (trace) {
+    if (!finished) trace->write(world);
+    trace->close();
+  }
+  print_summary(scene, world, wall);
+  if (!args.snapshot_path.empty()) write_vtk_snapshot(world, args.snapshot_path);
+  if (!finished) {
+    std::fprintf(stderr, "edwards: interrupted at t = %.6f s\n", world.time());
+    return 130;
+  }
+  return 0;
+}
+
+int run_tapping_scene(const Scene& scene, World& world, TappingRun& run, RunFile* run_file,
+                      const RunArgs& args) {
+  std::optional<TapCsvWriter> csv;
+  const bool with_stress = scene.measure.stress;
+  if (!args.csv_path.empty()) {
+    if (!args.resume_path.empty()) {
+      csv.emplace(TapCsvWriter::open_for_append(args.csv_path, with_stress, run.taps_done()));
+    } else {
+      csv.emplace(args.csv_path, with_stress);
+    }
+  }
+  TapProgress progress(world, scene.protocol.taps, run.taps_done());
+  TappingOptions options;
+  if (run_file != nullptr) options.sinks.push_back(run_file);
+  if (csv) options.sinks.push_back(&*csv);
+  options.checkpoint_every = scene.checkpoint_every;
+  options.stop = &g_stop;
+  options.on_tap = [&progress](const TapRecord& t) { progress.on_tap(t); };
+  options.on_progress = [&progress] { progress.on_step(); };
+  const auto start = Clock::now();
+  RunOutcome outcome;
+  try {
+    outcome = run.run(options);
+  } catch (const SimulationError& e) {
+    if (run_file != nullptr) run_file->set_status(RunStatus::kFailed, e.what());
+    throw;
+  }
+  const double wall = seconds_since(start);
+  if (csv) csv->close();
+  print_summary(scene, world, wall);
+  std::printf("%d taps done; %d measured while not at rest; preparation %s\n", run.taps_done(),
+              progress.not_at_rest(),
+              run.prepared_at_rest() ? "ended at rest" : "hit protocol.preparation_time");
+  if (!args.snapshot_path.empty()) write_vtk_snapshot(world, args.snapshot_path);
+  if (outcome == RunOutcome::kStopped) {
+    std::fprintf(stderr, "edwards: interrupted after %d taps%s\n", run.taps_done(),
+                 run_file != nullptr
+                     ? ("; checkpoint saved, continue with: edwards run --resume " +
+                        run_file->path())
+                           .c_str()
+                     : " (no --out file, nothing to resume from)");
+    return 130;
+  }
+  if (run_file != nullptr) run_file->set_status(RunStatus::kFinished);
+  return 0;
+}
+
+int run(const RunArgs& args) {
+  const std::string& source = args.resume_path.empty() ? args.scene_path : args.resume_path;
+  try {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    Progress progress(scene.protocol.duration, world.body_count());
-    PlainRunOptions options;
-    options.trace = trace.get();
-    options.trace_every = args.trace_every;
-    options.progress = [&progress](const World& w) { progress.report(w); };
-    options.progress_every = 200;
-    options.stop = &g_stop;
-    const auto start = std::chrono::steady_clock::now();
-    const bool finished = run_plain(scene, world, options);
-    const double wall = Progress::seconds_since(start);
-    if (trace) {
-      if (!finished) trace->write(world);
-      trace->close();
-    }
-    std::printf("scene %s: %d grains, %llu steps (t = %.4f s) in %.2f s wall, %.3g particle-steps/s\n",
-                scene.name.c_str(), world.body_count(),
-                static_cast<unsigned long long>(world.step_count()), world.time(), wall,
-                static_cast<double>(world.step_count()) * world.body_count() / wall);
-    std::printf("kinetic energy %.4e J, %d contacts, %llu broad-phase rebuilds\n",
-                world.kinetic_energy(), world.touching_contact_count(),
-                static_cast<unsigned long long>(world.broad_phase_rebuilds()));
-    if (scene.box) {
-      const TestVolume square = test_volume_of(scene);
-      if (square.size > 0.0) {
-        const VolumeFraction phi = measure_volume_fraction(world, square);
-        std::printf("phi = %.6f (left %.6f, right %.6f) in the square x = %g, y = %g, size %g m\n",
-                    phi.phi, phi.phi_left, phi.phi_right, square.x, square.y, square.size);
+    if (!args.resume_path.empty()) {
+      RunFile run_file = RunFile::open(args.resume_path);
+      const Scene scene = parse_scene(run_file.scene());
+      World world = build_world(scene);
+      TappingRun run(scene, world);
+      if (const auto checkpoint = run_file.last_checkpoint()) {
+        run.restore(decode_checkpoint(checkpoint->second));
       }
+      // Taps after the checkpoint are measured again, identically.
+      run_file.truncate_taps_after(run.taps_done());
+      run_file.set_status(RunStatus::kRunning);
+      std::fprintf(stderr, "edwards: resuming %s after tap %d of %d\n", args.resume_path.c_str(),
+                   run.taps_done(), scene.protocol.taps);
+      return run_tapping_scene(scene, world, run, &run_file, args);
     }
-    if (!finished) {
-      std::fprintf(stderr, "edwards: interrupted at t = %.6f s\n", world.time());
-      return 130;
+    const Scene scene = load_scene_file(args.scene_path);
+    World world = build_world(scene);
+    if (scene.protocol.kind == ProtocolKind::kNone) return run_plain_scene(scene, world, args);
+    std::optional<RunFile> run_file;
+    if (!args.out_path.empty()) {
+      run_file.emplace(RunFile::create(args.out_path, scene.source, scene.seed, version_string()));
     }
-    return 0;
+    TappingRun run(scene, world);
+    return run_tapping_scene(scene, world, run, run_file ? &*run_file : nullptr, args);
   } catch (const SceneError& e) {
-    std::fprintf(stderr, "edwards: invalid scene %s: %s\n", args.scene_path.c_str(), e.what());
+    std::fprintf(stderr, "edwards: invalid scene %s: %s\n", source.c_str(), e.what());
     return 2;
   } catch (const SimulationError& e) {
     std::fprintf(stderr, "edwards: simulation stopped: %s\n", e.what());
     return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "edwards: %s\n", e.what());
+    return 1;
+  }
+}
+
+struct SnapshotArgs {
+  std::string input;
+  std::string out_path;
+};
+
+// The configuration of a scene as placed, or of a run file's last checkpoint.
+int snapshot(const SnapshotArgs& args) {
+  try {
+    const bool is_run = args.input.size() > 7 &&
+                        args.input.compare(args.input.size() - 7, 7, ".sqlite") == 0;
+    if (is_run) {
+      RunFile run_file = RunFile::open(args.input);
+      const Scene scene = parse_scene(run_file.scene());
+      World world = build_world(scene);
+      if (const auto checkpoint = run_file.last_checkpoint()) {
+        world.restore(decode_checkpoint(checkpoint->second).world);
+      }
+      write_vtk_snapshot(world, args.out_path);
+      std::printf("wrote %s: %d grains at t = %.6f s\n", args.out_path.c_str(), world.body_count(),
+                  world.time());
+      return 0;
+    }
+    const Scene scene = load_scene_file(args.input);
+    const World world = build_world(scene);
+    write_vtk_snapshot(world, args.out_path);
+    std::printf("wrote %s: %d grains as placed\n", args.out_path.c_str(), world.body_count());
+    return 0;
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "edwards: invalid scene %s: %s\n", args.input.c_str(), e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "edwards: %s\n", e.what());
     return 1;
@@ -133,11 +323,33 @@ int run(const RunArgs& args) {
 void add_run_command(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("run", "Run a scene locally");
-  cmd->add_option("scene", args->scene_path, "Scene file (JSON)")->required();
-  cmd->add_option("--trace", args->trace_path, "Write the trajectory CSV (t,id,x,y,angle,vx,vy,omega)");
+  auto* scene = cmd->add_option("scene", args->scene_path, "Scene file (JSON)");
+  auto* resume =
+      cmd->add_option("--resume", args->resume_path, "Continue an interrupted run (RUN.sqlite)");
+  scene->excludes(resume);
+  auto* out = cmd->add_option("--out", args->out_path,
+                              "Record the run: scene, seed, code version, taps, checkpoints");
+  out->excludes(resume);
+  cmd->add_option("--csv", args->csv_path, "Write the taps as CSV (tap,phi,phi_left,...)");
+  cmd->add_option("--trace", args->trace_path,
+                  "Write the trajectory CSV (t,id,x,y,angle,vx,vy,omega); protocol none");
   cmd->add_option("--trace-every", args->trace_every, "Trace every K steps")
       ->check(CLI::PositiveNumber);
-  cmd->callback([args]() { throw CLI::RuntimeError(run(*args)); });
+  cmd->add_option("--snapshot", args->snapshot_path, "Write the final configuration (.vtp)");
+  cmd->callback([args]() {
+    if (args->scene_path.empty() && args->resume_path.empty()) {
+      throw CLI::RequiredError("scene or --resume");
+    }
+    throw CLI::RuntimeError(run(*args));
+  });
+
+  auto snap = std::make_shared<SnapshotArgs>();
+  CLI::App* s = app.add_subcommand(
+      "snapshot", "Write a configuration as VTK PolyData (.vtp): a scene as placed, or the last "
+                  "checkpoint of a run file");
+  s->add_option("input", snap->input, "SCENE.json or RUN.sqlite")->required();
+  s->add_option("--out", snap->out_path, "Output .vtp file")->required();
+  s->callback([snap]() { throw CLI::RuntimeError(snapshot(*snap)); });
 }
 
 }  // namespace edwards::cli

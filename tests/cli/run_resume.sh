@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# edwards run: a run killed (kill -9) or stopped (SIGTERM) and resumed gives exactly the tap
+# series of an uninterrupted run; bad scenes are refused naming the field; traces repeat.
+# Args: BIN_DIR SOURCE_DIR
+set -euo pipefail
+bin=$1
+src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# 60 grains, short taps: about a second of wall time per tap.
+python3 - "$src/scenes/small/negative-g.json" > scene.json <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["grains"] = [{"count": 30, "sides": 10, "circumradius": 0.009},
+               {"count": 30, "sides": 10, "circumradius": 0.00636}]
+s["box"]["width"] = 0.12
+s["measure"]["test_volume"] = {"x": 0.025, "y": 0.025, "size": 0.07}
+s["protocol"].update({"taps": 8, "period": 0.8, "pulse_accel": 15, "settle": "fixed",
+                      "preparation_time": 1.0})
+s["checkpoint_every"] = 2
+json.dump(s, sys.stdout)
+PY
+
+"$bin/edwards" run scene.json --out ref.sqlite --csv ref.csv > ref.log 2>&1
+[ "$(wc -l < ref.csv)" -eq 9 ] || fail "reference run wrote $(wc -l < ref.csv) lines"
+
+wait_for_taps() {  # FILE N: wait until FILE has N tap rows
+  for _ in $(seq 1 600); do
+    [ -f "$1" ] && [ "$(($(wc -l < "$1") - 1))" -ge "$2" ] && return 0
+    sleep 0.1
+  done
+  fail "no $2 taps in $1"
+}
+
+# kill -9 after tap 3 (last checkpoint after tap 2: tap 3 is measured again).
+"$bin/edwards" run scene.json --out killed.sqlite --csv killed.csv > killed.log 2>&1 &
+pid=$!
+wait_for_taps killed.csv 3
+kill -9 $pid
+wait $pid 2>/dev/null || true
+"$bin/edwards" run --resume killed.sqlite --csv killed.csv > resumed.log 2>&1 ||
+  fail "resume after kill -9: $(cat resumed.log)"
+cmp ref.csv killed.csv || fail "kill -9 + resume changed the tap series"
+[ "$(sqlite3 killed.sqlite 'select group_concat(phi) from taps')" = \
+  "$(sqlite3 ref.sqlite 'select group_concat(phi) from taps')" ] || fail "run files differ"
+[ "$(sqlite3 killed.sqlite 'select status from run')" = finished ] || fail "status not finished"
+
+# SIGTERM: stops with a checkpoint (exit 130), resumes to the same series.
+"$bin/edwards" run scene.json --out term.sqlite --csv term.csv > term.log 2>&1 &
+pid=$!
+wait_for_taps term.csv 2
+sleep 0.3
+kill -TERM $pid
+rc=0
+wait $pid || rc=$?
+[ $rc -eq 130 ] || fail "SIGTERM exit code $rc: $(cat term.log)"
+grep -q "checkpoint saved" term.log || fail "no checkpoint message: $(cat term.log)"
+"$bin/edwards" run --resume term.sqlite --csv term.csv > term2.log 2>&1 || fail "resume: $(cat term2.log)"
+cmp ref.csv term.csv || fail "SIGTERM + resume changed the tap series"
+
+# Bad input names the field and loses nothing stored before.
+python3 -c "import json; s=json.load(open('scene.json')); s['time_step']=-1e-5; json.dump(s,open('bad.json','w'))"
+rc=0
+"$bin/edwards" run bad.json --out bad.sqlite > bad.log 2>&1 || rc=$?
+[ $rc -eq 2 ] || fail "negative time_step: exit $rc"
+grep -q "time_step" bad.log || fail "message does not name time_step: $(cat bad.log)"
+[ ! -e bad.sqlite ] || fail "a refused scene created a run file"
+rc=0
+"$bin/edwards" run scene.json --out ref.sqlite > again.log 2>&1 || rc=$?
+[ $rc -ne 0 ] || fail "--out over an existing run file was accepted"
+[ "$(sqlite3 ref.sqlite 'select count(*) from taps')" -eq 8 ] || fail "the refused --out damaged ref.sqlite"
+
+# Same plain scene and seed: identical trace, twice.
+python3 -c "
+import json; s=json.load(open('scene.json')); s['protocol']={'kind':'none','duration':0.2}; json.dump(s,open('plain.json','w'))"
+"$bin/edwards" run plain.json --trace t1.csv --trace-every 50 > /dev/null 2>&1
+"$bin/edwards" run plain.json --trace t2.csv --trace-every 50 > /dev/null 2>&1
+cmp t1.csv t2.csv || fail "traces differ"
+head -1 t1.csv | grep -qx "t,id,x,y,angle,vx,vy,omega" || fail "trace header"
+
+# Snapshot of the finished run.
+"$bin/edwards" snapshot ref.sqlite --out final.vtp > /dev/null || fail "snapshot"
+grep -q "<PolyData>" final.vtp || fail "snapshot is not PolyData"
+echo "run_resume: ok"
