@@ -61,9 +61,22 @@ int find_separating_edge(std::span<const Vec2> poly, std::span<const Vec2> other
 // A polygon being clipped; on_clipper[i] says whether its edge from vertex i to vertex i+1
 // follows the clipper's boundary (true) or the subject's (false).
 struct ClipPolygon {
-  std::array<Vec2, kClipCapacity> v;
+  // The union leaves v uninitialised: Vec2 zero-initialises itself, and clearing the 4 KB
+  // buffer cost more than the clipping does. Only the first `count` entries are ever read.
+  ClipPolygon() {}
+  union {
+    std::array<Vec2, kClipCapacity> v;
+  };
   std::array<bool, kClipCapacity> on_clipper;
   int count = 0;
+};
+
+// The clipper's vertices in local coordinates, uninitialised for the same reason.
+struct LocalVertices {
+  LocalVertices() {}
+  union {
+    std::array<Vec2, kMaxPolygonVertices> v;
+  };
 };
 
 enum class ClipResult { kUnchanged, kClipped, kEmpty };
@@ -185,7 +198,8 @@ Overlap clip_overlap(std::span<const Vec2> p, std::span<const Vec2> q) {
   }
   current->count = n;
 
-  std::array<Vec2, kMaxPolygonVertices> local;
+  LocalVertices storage;
+  std::array<Vec2, kMaxPolygonVertices>& local = storage.v;
   for (int j = 0; j < m; ++j) local[j] = clipper[j] - origin;
 
   for (int j = 0; j < m; ++j) {
