@@ -161,6 +161,16 @@ void find_crossings(const ClipPolygon& poly, bool subject_is_p, Vec2 origin, Ove
   result.c2 = origin + poly.v[index[second]];
 }
 
+// A circle about the vertex mean containing the polygon.
+void bounding_circle(const ClipPolygon& poly, Vec2& centre, double& radius2) {
+  Vec2 sum{0.0, 0.0};
+  for (int i = 0; i < poly.count; ++i) sum += poly.v[i];
+  centre = (1.0 / poly.count) * sum;
+  radius2 = 0.0;
+  for (int i = 0; i < poly.count; ++i)
+    radius2 = std::max(radius2, length_squared(poly.v[i] - centre));
+}
+
 double clipped_area(const ClipPolygon& poly) {
   const Vec2 o = poly.v[0];
   double twice_area = 0.0;
@@ -202,16 +212,53 @@ Overlap clip_overlap(std::span<const Vec2> p, std::span<const Vec2> q) {
   std::array<Vec2, kMaxPolygonVertices>& local = storage.v;
   for (int j = 0; j < m; ++j) local[j] = clipper[j] - origin;
 
-  for (int j = 0; j < m; ++j) {
+  // Start with the clip line that reaches deepest towards the subject's centre: in a light
+  // contact that cut leaves a thin sliver, and the sliver's small bounding circle then skips
+  // nearly all the other lines. The half-planes' intersection doesn't depend on the order;
+  // only the rounding of the vertices does. A rectangle clipper (a wall) needs no search: the
+  // circle about the grain already skips its far lines.
+  int first = 0;
+  if (m > 4) {
+    double best_key = 0.0;
+    for (int j = 0; j < m; ++j) {
+      const Vec2 a = local[j];
+      const Vec2 e = local[next_index(j, m)] - a;
+      // The origin lies dc / |e| inside line j: rank by the sign-keeping square of that.
+      const double dc = cross(a, e);
+      const double key = dc * std::abs(dc) / length_squared(e);
+      if (j == 0 || key < best_key) {
+        first = j;
+        best_key = key;
+      }
+    }
+  }
+
+  Vec2 centre{0.0, 0.0};
+  bool circle_stale = false;  // after a cut: still a bound, but a loose one
+  int j = first;
+  for (int count = 0; count < m; ++count, j = next_index(j, m)) {
     const Vec2 a = local[j];
     const Vec2 e = local[next_index(j, m)] - a;
-    // The subject lies in the circle of radius^2 radius2 about the local origin: if that circle
-    // is well inside this half-plane, clipping would change nothing (a pure shortcut).
-    const double dc = cross(a, e);
-    if (dc > 0.0 && dc * dc > radius2 * length_squared(e) * (1.0 + 1e-9)) continue;
+    // The subject lies in the circle of radius^2 radius2 about `centre`: if that circle is well
+    // inside this half-plane, clipping would change nothing (a pure shortcut). The margins
+    // cover the rounding of dc, relative and from the distance of the line's anchor.
+    auto circle_inside = [&] {
+      const double dc = cross(e, centre - a);
+      return dc > 0.0 && dc * dc > length_squared(e) * (radius2 * (1.0 + 1e-9) +
+                                                        1e-24 * length_squared(centre - a));
+    };
+    if (circle_inside()) continue;
+    if (circle_stale) {
+      bounding_circle(*current, centre, radius2);
+      circle_stale = false;
+      if (circle_inside()) continue;
+    }
     const ClipResult r = clip_half_plane(*current, a, e, *spare);
     if (r == ClipResult::kEmpty) return {};
-    if (r == ClipResult::kClipped) std::swap(current, spare);
+    if (r == ClipResult::kClipped) {
+      std::swap(current, spare);
+      circle_stale = true;
+    }
   }
 
   Overlap result;
