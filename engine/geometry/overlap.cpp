@@ -83,8 +83,9 @@ enum class ClipResult { kUnchanged, kClipped, kEmpty };
 
 // One Sutherland-Hodgman step: keep the part of `in` left of the line through a along e.
 // Vertices on the line count as inside and make no new vertex, so a vertex exactly on an edge
-// or an edge lying on the line gives no zero-length edges.
-ClipResult clip_half_plane(const ClipPolygon& in, Vec2 a, Vec2 e, ClipPolygon& out) {
+// or an edge lying on the line gives no zero-length edges. `inside` is set to a vertex of `in`
+// strictly inside, if there is one.
+ClipResult clip_half_plane(const ClipPolygon& in, Vec2 a, Vec2 e, ClipPolygon& out, int& inside) {
   std::array<double, kClipCapacity> d;
   bool any_out = false;
   bool any_in = false;
@@ -93,8 +94,10 @@ ClipResult clip_half_plane(const ClipPolygon& in, Vec2 a, Vec2 e, ClipPolygon& o
     any_out |= d[i] < 0.0;
     any_in |= d[i] > 0.0;
   }
+  if (!any_in) return any_out ? ClipResult::kEmpty : ClipResult::kUnchanged;
+  inside = 0;
+  while (!(d[inside] > 0.0)) ++inside;
   if (!any_out) return ClipResult::kUnchanged;
-  if (!any_in) return ClipResult::kEmpty;
   if (2 * in.count > kClipCapacity) {
     throw std::logic_error("convex_overlap: clip buffer overflow (non-convex input?)");
   }
@@ -180,14 +183,14 @@ double clipped_area(const ClipPolygon& poly) {
   return 0.5 * twice_area;
 }
 
-// The overlap of two polygons known not to be separated by any edge: clip the subject by the
-// clipper's half-planes, skipping those that cannot cut it.
-Overlap clip_overlap(std::span<const Vec2> p, std::span<const Vec2> q) {
-  // Clip the polygon with more vertices (the grain, when the other is a wall rectangle) by the
-  // one with fewer half-planes.
-  const bool subject_is_p = p.size() >= q.size();
-  const std::span<const Vec2> subject = subject_is_p ? p : q;
-  const std::span<const Vec2> clipper = subject_is_p ? q : p;
+// The overlap of subject and clipper, given that no edge of the subject separates them: clip
+// the subject by the clipper's half-planes, skipping those that cannot cut it. Each clipper
+// edge is tested as a separating axis only where its half-plane is clipped by: a skipped one
+// has a subject vertex well inside it. So the result is {} exactly when some edge separates,
+// as with the full test on every edge, but without its cost. A separating edge found is
+// stored in the cache, as the full test would.
+Overlap clip_overlap(std::span<const Vec2> subject, std::span<const Vec2> clipper,
+                     bool subject_is_p, OverlapCache& cache) {
   const int n = static_cast<int>(subject.size());
   const int m = static_cast<int>(clipper.size());
 
@@ -207,6 +210,8 @@ Overlap clip_overlap(std::span<const Vec2> p, std::span<const Vec2> q) {
     radius2 = std::max(radius2, length_squared(v));
   }
   current->count = n;
+  // World-coordinate scale of the rounding in the separating-axis test, for the skip margin.
+  const double world2 = length_squared(origin) + radius2;
 
   LocalVertices storage;
   std::array<Vec2, kMaxPolygonVertices>& local = storage.v;
@@ -235,17 +240,22 @@ Overlap clip_overlap(std::span<const Vec2> p, std::span<const Vec2> q) {
 
   Vec2 centre{0.0, 0.0};
   bool circle_stale = false;  // after a cut: still a bound, but a loose one
+  bool cut = false;           // whether current is no longer the subject's copy
+  int witness = 0;            // subject vertex inside the last clipper edge tested
   int j = first;
   for (int count = 0; count < m; ++count, j = next_index(j, m)) {
     const Vec2 a = local[j];
     const Vec2 e = local[next_index(j, m)] - a;
     // The subject lies in the circle of radius^2 radius2 about `centre`: if that circle is well
-    // inside this half-plane, clipping would change nothing (a pure shortcut). The margins
-    // cover the rounding of dc, relative and from the distance of the line's anchor.
+    // inside this half-plane, clipping would change nothing (a pure shortcut), and the edge
+    // has a subject vertex strictly inside it, in the world coordinates of the separating-axis
+    // test too. The margins cover the rounding of dc, relative and from the coordinates' size
+    // (the line's anchor, and the world origin), a thousand times over.
     auto circle_inside = [&] {
       const double dc = cross(e, centre - a);
-      return dc > 0.0 && dc * dc > length_squared(e) * (radius2 * (1.0 + 1e-9) +
-                                                        1e-24 * length_squared(centre - a));
+      return dc > 0.0 &&
+             dc * dc > length_squared(e) *
+                           (radius2 * (1.0 + 1e-9) + 1e-24 * (length_squared(centre - a) + world2));
     };
     if (circle_inside()) continue;
     if (circle_stale) {
@@ -253,9 +263,19 @@ Overlap clip_overlap(std::span<const Vec2> p, std::span<const Vec2> q) {
       circle_stale = false;
       if (circle_inside()) continue;
     }
-    const ClipResult r = clip_half_plane(*current, a, e, *spare);
+    int inside = -1;
+    const ClipResult r = clip_half_plane(*current, a, e, *spare, inside);
     if (r == ClipResult::kEmpty) return {};
+    // The separating-axis test of this edge: before the first cut the vertex found inside is
+    // the subject's own and the test's likely witness; after it, the last witness is.
+    if (!cut && inside >= 0) witness = inside;
+    witness = vertex_inside_edge(clipper, j, subject, witness);
+    if (witness < 0) {
+      cache = {static_cast<std::int16_t>(j), !subject_is_p};
+      return {};
+    }
     if (r == ClipResult::kClipped) {
+      cut = true;
       std::swap(current, spare);
       circle_stale = true;
     }
@@ -269,20 +289,20 @@ Overlap clip_overlap(std::span<const Vec2> p, std::span<const Vec2> q) {
   return result;
 }
 
-// Full computation: separating-axis test on every edge, then clipping. Never reads the cache.
+// Full computation: separating-axis test on the subject's edges, then clipping (which tests
+// the clipper's edges). Never reads the cache. Clips the polygon with more vertices (the
+// grain, when the other is a wall rectangle) by the one with fewer half-planes.
 Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache) {
-  int edge = find_separating_edge(p, q);
+  const bool subject_is_p = p.size() >= q.size();
+  const std::span<const Vec2> subject = subject_is_p ? p : q;
+  const std::span<const Vec2> clipper = subject_is_p ? q : p;
+  const int edge = find_separating_edge(subject, clipper);
   if (edge >= 0) {
-    cache = {static_cast<std::int16_t>(edge), true};
-    return {};
-  }
-  edge = find_separating_edge(q, p);
-  if (edge >= 0) {
-    cache = {static_cast<std::int16_t>(edge), false};
+    cache = {static_cast<std::int16_t>(edge), subject_is_p};
     return {};
   }
   cache = {};
-  return clip_overlap(p, q);
+  return clip_overlap(subject, clipper, subject_is_p, cache);
 }
 
 }  // namespace
