@@ -184,8 +184,8 @@ double clipped_area(const ClipPolygon& poly) {
 }
 
 // The overlap of subject and clipper, given that no edge of the subject separates them: clip
-// the subject by the clipper's half-planes, skipping those that cannot cut it. Each clipper
-// edge is tested as a separating axis only where its half-plane is clipped by: a skipped one
+// the subject by the clipper's half-planes, skipping those that cannot cut it. Only the
+// clipper edges whose half-planes are not skipped get the separating-axis test: a skipped one
 // has a subject vertex well inside it. So the result is {} exactly when some edge separates,
 // as with the full test on every edge, but without its cost. A separating edge found is
 // stored in the cache, as the full test would.
@@ -250,7 +250,7 @@ Overlap clip_overlap(std::span<const Vec2> subject, std::span<const Vec2> clippe
     // inside this half-plane, clipping would change nothing (a pure shortcut), and the edge
     // has a subject vertex strictly inside it, in the world coordinates of the separating-axis
     // test too. The margins cover the rounding of dc, relative and from the coordinates' size
-    // (the line's anchor, and the world origin), a thousand times over.
+    // (the line's anchor, and the world origin), a hundred times over.
     auto circle_inside = [&] {
       const double dc = cross(e, centre - a);
       return dc > 0.0 &&
