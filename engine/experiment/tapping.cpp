@@ -146,6 +146,11 @@ RunOutcome TappingRun::run(const TappingOptions& options) {
       preparation_step(options);
     } else {
       tap_step(options);
+      if (phase_step_ == 0 && taps_done_ < scene_.protocol.taps && options.cancel != nullptr &&
+          options.cancel->load(std::memory_order_relaxed)) {
+        emit_checkpoint(options);
+        return RunOutcome::kCancelled;
+      }
     }
     if (options.on_progress && ++since_progress >= options.progress_every) {
       since_progress = 0;

@@ -17,13 +17,15 @@ struct TappingOptions {
   std::vector<TapSink*> sinks;  // every tap and checkpoint goes to each
   int checkpoint_every = 10;    // taps
   const std::atomic<bool>* stop = nullptr;  // set from a signal: checkpoint and return
+  // Set to end the run at the next tap boundary (a cancelled job keeps its taps).
+  const std::atomic<bool>* cancel = nullptr;
   std::function<void(const TapRecord&)> on_tap;
   // Called about every `progress_every` steps (progress lines during long taps).
   std::function<void()> on_progress;
   int progress_every = 2000;
 };
 
-enum class RunOutcome { kFinished, kStopped };
+enum class RunOutcome { kFinished, kStopped, kCancelled };
 
 // The paper's experiment (sections "Excitation protocols" and "Determination of
 // compactivity"): the grains are poured and settled (not a tap), then every tap is an

@@ -206,6 +206,25 @@ TEST(Tapping, StoppedInsideATapAndResumedGivesExactlyTheUninterruptedSeries) {
   expect_same_taps(all, reference);
 }
 
+TEST(Tapping, CancelEndsAtTheNextTapBoundaryAndKeepsTheTaps) {
+  const Scene scene = small_tapping(SettleMode::kFixed);
+  World w = build_world(scene);
+  TappingRun run(scene, w);
+  std::atomic<bool> cancel{false};
+  CollectingSink sink;
+  TappingOptions o;
+  o.sinks = {&sink};
+  o.cancel = &cancel;
+  o.on_tap = [&](const TapRecord& t) {
+    if (t.tap == 1) cancel = true;
+  };
+  // Set during tap 1's measurement: the run ends right after it, with a checkpoint.
+  EXPECT_EQ(run.run(o), RunOutcome::kCancelled);
+  EXPECT_EQ(run.taps_done(), 1);
+  ASSERT_EQ(sink.taps.size(), 1u);
+  EXPECT_EQ(decode_checkpoint(sink.checkpoints.back().second).phase_step, 0);
+}
+
 TEST(Tapping, AdaptiveSettlingNeverMeasuresAMovingPile) {
   Scene scene = small_tapping(SettleMode::kAdaptive);
   scene.protocol.taps = 5;
