@@ -26,6 +26,16 @@ PairParameters grain_pair_parameters(double r_i, double m_i, double j_i, double 
 // m_par = 1 / (1/m_i + r_i^2/J_i).
 PairParameters wall_pair_parameters(double r_i, double m_i, double j_i);
 
+// What the contact law needs of a pair, computed once when the pair becomes a candidate:
+// 1/l, the normal dashpot gamma sqrt(E m_perp) and the tangential one sqrt((2/7) E m_par).
+struct PairCoefficients {
+  double inverse_length = 0.0;
+  double normal_damping = 0.0;
+  double tangential_damping = 0.0;
+};
+
+PairCoefficients pair_coefficients(const ContactMaterial& material, const PairParameters& pair);
+
 // History of one contact: the Cundall-Strack spring F* and the tangential speed of the last
 // step. Both start at zero when the contact appears and are forgotten when it ends.
 struct ContactHistory {
@@ -52,7 +62,7 @@ struct ContactForce {
 //   F*(t)  = clamp(F*(t - dt) + v_par(t - dt) dt (2/7) E, +-mu F_perp(t)),
 //   F_par  = clamp(F*(t) + v_par sqrt((2/7) E m_par), +-mu F_perp(t)).
 // Updates `history` for the next step.
-ContactForce contact_force(const ContactMaterial& material, const PairParameters& pair,
+ContactForce contact_force(const ContactMaterial& material, const PairCoefficients& pair,
                            const ContactKinematics& kinematics, double time_step,
                            ContactHistory& history);
 

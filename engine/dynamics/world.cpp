@@ -72,7 +72,6 @@ int World::add_body(int shape, Vec2 position, double angle, Vec2 velocity,
   radius_.push_back(s.circumradius);
   inverse_mass_.push_back(1.0 / s.mass);
   inverse_inertia_.push_back(1.0 / s.inertia);
-  radius2_over_inertia_.push_back(s.circumradius * s.circumradius / s.inertia);
   vertex_offset_.push_back(static_cast<std::uint32_t>(world_vertices_.size()));
   vertex_count_.push_back(static_cast<std::uint32_t>(s.vertices.size()));
   world_vertices_.resize(world_vertices_.size() + s.vertices.size());
@@ -250,10 +249,23 @@ void World::update_contacts() {
     } else {
       ContactRecord c;
       c.pair = p;
+      c.coefficients = coefficients_of(p);
       contacts_scratch_.push_back(c);
     }
   }
   contacts_.swap(contacts_scratch_);
+}
+
+PairCoefficients World::coefficients_of(const BodyPair& p) const {
+  const GrainShape& a = shapes_[shape_of_body_[p.i]];
+  if (p.j >= shape_of_body_.size()) {
+    return pair_coefficients(config_.material,
+                             wall_pair_parameters(a.circumradius, a.mass, a.inertia));
+  }
+  const GrainShape& b = shapes_[shape_of_body_[p.j]];
+  return pair_coefficients(config_.material,
+                           grain_pair_parameters(a.circumradius, a.mass, a.inertia,
+                                                 b.circumradius, b.mass, b.inertia));
 }
 
 void World::check_container() const {
@@ -345,21 +357,9 @@ void World::compute_accelerations(Vec2 gravity) {
     const Vec2 s = 0.5 * (ov.c1 + ov.c2);
     const Vec2 arm_i = s - xi;
     Vec2 v_rel = Vec2{vx[i], vy[i]} + w[i] * perp(arm_i);
-    PairParameters params;
-    if (!wall) {
-      const Vec2 arm_j = s - xj;
-      v_rel -= Vec2{vx[j], vy[j]} + w[j] * perp(arm_j);
-      params.characteristic_length = radius_[i] * radius_[j] / (radius_[i] + radius_[j]);
-      params.normal_mass = 1.0 / (inverse_mass_[i] + inverse_mass_[j]);
-      params.tangential_mass = 1.0 / (inverse_mass_[i] + inverse_mass_[j] +
-                                      radius2_over_inertia_[i] + radius2_over_inertia_[j]);
-    } else {
-      params.characteristic_length = radius_[i];
-      params.normal_mass = 1.0 / inverse_mass_[i];
-      params.tangential_mass = 1.0 / (inverse_mass_[i] + radius2_over_inertia_[i]);
-    }
+    if (!wall) v_rel -= Vec2{vx[j], vy[j]} + w[j] * perp(s - xj);
     const ContactKinematics k{ov.area, line_length, dot(v_rel, normal), dot(v_rel, tangent)};
-    const ContactForce f = contact_force(material, params, k, dt, c.history);
+    const ContactForce f = contact_force(material, c.coefficients, k, dt, c.history);
     c.touching = true;
     c.overlap_area = ov.area;
     c.point = s;

@@ -44,6 +44,7 @@ struct Wall {
 // One candidate pair of the broad phase and, while the two touch, their contact.
 struct ContactRecord {
   BodyPair pair;
+  PairCoefficients coefficients;  // of the pair, set when the record is made
   ContactHistory history;
   OverlapCache cache;
   bool touching = false;
@@ -150,6 +151,7 @@ class World {
   void prepare_broad_phase();
   void update_vertices();
   void update_contacts();
+  PairCoefficients coefficients_of(const BodyPair& pair) const;
   void compute_accelerations(Vec2 gravity);
   void check_container() const;
   [[noreturn]] void report_non_finite() const;
@@ -165,7 +167,6 @@ class World {
   std::vector<double> radius_;
   std::vector<double> inverse_mass_;
   std::vector<double> inverse_inertia_;
-  std::vector<double> radius2_over_inertia_;
   std::vector<std::uint32_t> vertex_offset_;
   std::vector<std::uint32_t> vertex_count_;
   std::vector<Vec2> world_vertices_;

@@ -24,7 +24,7 @@ TEST(ContactLaw, PairParametersFollowThePaper) {
 
 TEST(ContactLaw, NormalForceIsElasticPlusDampingAndNeverAttractive) {
   const ContactMaterial m = paper_material();
-  const PairParameters p{0.004, 1e-4, 3e-5};
+  const PairCoefficients p = pair_coefficients(m, PairParameters{0.004, 1e-4, 3e-5});
   ContactHistory h;
   // Approaching: damping adds to the repulsion.
   ContactForce f = contact_force(m, p, ContactKinematics{2e-7, 0.005, 0.1, 0.0}, 5e-5, h);
@@ -42,7 +42,7 @@ TEST(ContactLaw, NormalForceIsElasticPlusDampingAndNeverAttractive) {
 
 TEST(ContactLaw, CundallStrackSpringGrowsWithSlipAndIsCappedByCoulomb) {
   const ContactMaterial m = paper_material();
-  const PairParameters p{0.004, 1e-4, 3e-5};
+  const PairCoefficients p = pair_coefficients(m, PairParameters{0.004, 1e-4, 3e-5});
   const double dt = 5e-5;
   const double k_t = 2.0 / 7.0 * 1000.0;
   const ContactKinematics k{4e-6, 0.005, 0.0, 0.01};  // steady slip 1 cm/s
