@@ -76,45 +76,47 @@ int World::add_body(int shape, Vec2 position, double angle, Vec2 velocity,
   vertex_count_.push_back(static_cast<std::uint32_t>(s.vertices.size()));
   world_vertices_.resize(world_vertices_.size() + s.vertices.size());
 
-  // Re-lay the coordinate arrays: all x, all y, all angles.
-  const std::size_t n_old = shape_of_body_.size() - 1;
-  const std::size_t n = n_old + 1;
+  // The coordinate arrays hold all x, then all y, then all angles, each block `stride_` long.
+  // While bodies are added the blocks keep spare room (doubling), so adding n bodies costs
+  // O(n); the first step compacts them to stride n.
+  const std::size_t index = shape_of_body_.size() - 1;
+  if (index >= stride_) relayout(std::max<std::size_t>(16, 2 * stride_));
+  const double dt = config_.time_step;
+  state_.r[0][index] = position.x;
+  state_.r[0][stride_ + index] = position.y;
+  state_.r[0][2 * stride_ + index] = angle;
+  state_.r[1][index] = velocity.x * dt;
+  state_.r[1][stride_ + index] = velocity.y * dt;
+  state_.r[1][2 * stride_ + index] = angular_velocity * dt;
+  return static_cast<int>(index);
+}
+
+void World::relayout(std::size_t stride) {
+  const std::size_t n = std::min(stride, stride_);
   IntegratorState grown;
   grown.kind = state_.kind;
   grown.time_step = state_.time_step;
-  grown.resize(3 * n);
+  grown.resize(3 * stride);
   for (std::size_t k = 0; k < 6; ++k) {
     for (std::size_t d = 0; d < 3; ++d) {
-      for (std::size_t i = 0; i < n_old; ++i) {
-        grown.r[k][d * n + i] = state_.r[k][d * n_old + i];
-      }
+      std::copy_n(state_.r[k].begin() + static_cast<std::ptrdiff_t>(d * stride_), n,
+                  grown.r[k].begin() + static_cast<std::ptrdiff_t>(d * stride));
     }
   }
-  const double dt = config_.time_step;
-  grown.r[0][n_old] = position.x;
-  grown.r[0][n + n_old] = position.y;
-  grown.r[0][2 * n + n_old] = angle;
-  grown.r[1][n_old] = velocity.x * dt;
-  grown.r[1][n + n_old] = velocity.y * dt;
-  grown.r[1][2 * n + n_old] = angular_velocity * dt;
   state_ = std::move(grown);
-  return static_cast<int>(n_old);
+  stride_ = stride;
 }
 
-Vec2 World::position(int i) const {
-  const std::size_t n = shape_of_body_.size();
-  return {state_.r[0][i], state_.r[0][n + i]};
-}
+Vec2 World::position(int i) const { return {state_.r[0][i], state_.r[0][stride_ + i]}; }
 
-double World::angle(int i) const { return state_.r[0][2 * shape_of_body_.size() + i]; }
+double World::angle(int i) const { return state_.r[0][2 * stride_ + i]; }
 
 Vec2 World::velocity(int i) const {
-  const std::size_t n = shape_of_body_.size();
-  return {state_.r[1][i] / config_.time_step, state_.r[1][n + i] / config_.time_step};
+  return {state_.r[1][i] / config_.time_step, state_.r[1][stride_ + i] / config_.time_step};
 }
 
 double World::angular_velocity(int i) const {
-  return state_.r[1][2 * shape_of_body_.size() + i] / config_.time_step;
+  return state_.r[1][2 * stride_ + i] / config_.time_step;
 }
 
 void World::body_vertices(int i, std::vector<Vec2>& out) const {
@@ -134,8 +136,8 @@ double World::kinetic_energy() const {
   for (std::size_t i = 0; i < n; ++i) {
     const GrainShape& s = shapes_[shape_of_body_[i]];
     const double vx = state_.r[1][i] / dt;
-    const double vy = state_.r[1][n + i] / dt;
-    const double w = state_.r[1][2 * n + i] / dt;
+    const double vy = state_.r[1][stride_ + i] / dt;
+    const double w = state_.r[1][2 * stride_ + i] / dt;
     e += 0.5 * s.mass * (vx * vx + vy * vy) + 0.5 * s.inertia * w * w;
   }
   return e;
@@ -422,6 +424,12 @@ void World::prepare_broad_phase() {
 World::Snapshot World::snapshot() const {
   Snapshot s;
   s.state = state_;
+  const std::size_t n = shape_of_body_.size();
+  if (stride_ != n) {  // not stepped yet: hand out the compact layout
+    World compact = *this;
+    compact.relayout(n);
+    s.state = compact.state_;
+  }
   s.time = time_;
   s.steps = steps_;
   for (const ContactRecord& c : contacts_) {
@@ -438,6 +446,7 @@ void World::restore(const Snapshot& snapshot) {
         "the checkpoint does not fit this scene (body count, integrator or time step differ)");
   }
   state_ = snapshot.state;
+  stride_ = n;
   time_ = snapshot.time;
   steps_ = snapshot.steps;
   prepare_broad_phase();
@@ -457,6 +466,7 @@ void World::restore(const Snapshot& snapshot) {
 
 void World::initialize(Vec2 gravity) {
   const std::size_t n = shape_of_body_.size();
+  if (stride_ != n) relayout(n);
   prepare_broad_phase();
   for (std::size_t c = 0; c < 3 * n; ++c) velocity_[c] = state_.r[1][c] / config_.time_step;
   update_vertices();

@@ -75,7 +75,8 @@ struct Container {
 };
 
 // Grains, walls and their contacts, advanced by the contact law of the paper and the chosen
-// integrator. Coordinates of body i: x = r[0][i], y = r[0][n + i], angle = r[0][2n + i].
+// integrator. Coordinates of body i, once stepped: x = r[0][i], y = r[0][n + i],
+// angle = r[0][2n + i].
 class World {
  public:
   explicit World(const WorldConfig& config);
@@ -129,7 +130,7 @@ class World {
   };
   DampingRate largest_damping_rate(int contacts) const;
 
-  // The full dynamic state, for checkpoints.
+  // The full dynamic state (laid out compactly once the world has stepped).
   const IntegratorState& integrator_state() const { return state_; }
 
   // Everything the next step reads: all Gear derivatives, the histories of the touching
@@ -149,6 +150,7 @@ class World {
  private:
   void initialize(Vec2 gravity);
   void prepare_broad_phase();
+  void relayout(std::size_t stride);
   void update_vertices();
   void update_contacts();
   PairCoefficients coefficients_of(const BodyPair& pair) const;
@@ -172,6 +174,7 @@ class World {
   std::vector<Vec2> world_vertices_;
 
   IntegratorState state_;
+  std::size_t stride_ = 0;  // length of each coordinate block in state_ (body count once stepped)
   std::vector<double> velocity_;      // 3n, evaluated velocities
   std::vector<double> acceleration_;  // 3n: force/mass + gravity, torque/J
 
