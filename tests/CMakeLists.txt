@@ -15,7 +15,8 @@ gtest_discover_tests(edwards_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABEL
 file(GLOB EDWARDS_LONG_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/long/*.cpp)
 if(EDWARDS_LONG_TESTS)
   add_executable(edwards_long_tests ${EDWARDS_LONG_TESTS})
-  target_link_libraries(edwards_long_tests PRIVATE edwards_engine GTest::gtest_main edwards_warnings)
+  target_link_libraries(edwards_long_tests PRIVATE edwards_engine edwards_analysis GTest::gtest_main
+                        edwards_warnings)
   target_compile_definitions(edwards_long_tests PRIVATE
                              EDWARDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              EDWARDS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
