@@ -2,11 +2,16 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
 #include "engine/geometry/polygon.h"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace edwards {
 namespace {
@@ -16,6 +21,7 @@ namespace {
 constexpr int kClipCapacity = 4 * kMaxPolygonVertices;
 
 inline int next_index(int i, int n) { return i + 1 == n ? 0 : i + 1; }
+inline int prev_index(int i, int n) { return i == 0 ? n - 1 : i - 1; }
 
 // Positive when w is strictly to the left of the directed line through a along e (inside a
 // counter-clockwise polygon). Differences first, so that far from the origin only the digits
@@ -289,6 +295,319 @@ Overlap clip_overlap(std::span<const Vec2> subject, std::span<const Vec2> clippe
   return result;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Direct construction for the simple case. When the boundaries cross exactly twice, at X1
+// (where p enters q) and X2 (where p leaves q), the overlap is bounded by p's chain from X1 to
+// X2 and q's chain from X2 to X1. Conversely, if X1 and X2 lie on both boundaries, p's vertices
+// between them are inside q and q's vertices between them are inside p, then the two chains
+// are the overlap's whole boundary: the chord X1-X2 cuts each polygon into a cap lying in the
+// other polygon and a rest lying on the far side of the chord. Every sign that proves this is
+// demanded with a margin far above the rounding, here and in the clipper, so the certified
+// crossing edges are those of the exact geometry: unique, so that a guess from the cache and a
+// fresh search accept the same edges and give the same bits, and the clipper would have found
+// the same overlap, crossings and no separating axis (each cap has a vertex a margin deep).
+
+// Sign margin, relative to the coordinates' extent: the rounding is ~1e-16 of it.
+constexpr double kLensMargin = 1e-10;
+// Smallest sine of the angle at which two edges may cross: the crossing point is then good to
+// ~1e-13 of the extent, as good as the clipper's.
+constexpr double kMinCrossingSine = 1e-3;
+
+inline double norm1(Vec2 a) { return std::abs(a.x) + std::abs(a.y); }
+
+// The crossing edges: p enters q through edge p_in of p and edge q_out of q (at X1), and leaves
+// through edge p_out of p and q_in of q (at X2).
+struct Lens {
+  int p_in;
+  int p_out;
+  int q_in;
+  int q_out;
+};
+
+// Whether the vertices of `chain` from index `first` to `last` (cyclic) lie inside
+// conv(v[a], v[b], v[c], v[d]) (counter-clockwise; b == c or d == a allowed) by the margin: a
+// part of polygon v that holds the other polygon's cap in a light contact. Inside it by the
+// margin means inside v by the margin.
+bool chain_in_quad(std::span<const Vec2> chain, int first, int last, std::span<const Vec2> v, int a,
+                   int b, int c, int d, double margin) {
+  const Vec2 va = v[a];
+  const Vec2 vb = v[b];
+  const Vec2 vc = v[c];
+  const Vec2 vd = v[d];
+  const Vec2 eab = vb - va;
+  const Vec2 ebc = vc - vb;
+  const Vec2 ecd = vd - vc;
+  const Vec2 eda = va - vd;
+  const double tab = margin * norm1(eab);
+  // A degenerate side gets an infinitely negative margin, so that it never fails.
+  const double tbc = b != c ? margin * norm1(ebc) : -HUGE_VAL;
+  const double tcd = margin * norm1(ecd);
+  const double tda = d != a ? margin * norm1(eda) : -HUGE_VAL;
+  const int n = static_cast<int>(chain.size());
+  for (int k = first;; k = next_index(k, n)) {
+    const Vec2 w = chain[k];
+    if (!(side(va, eab, w) > tab && side(vb, ebc, w) > tbc && side(vc, ecd, w) > tcd &&
+          side(vd, eda, w) > tda)) {
+      return false;
+    }
+    if (k == last) return true;
+  }
+}
+
+// Checks that `lens` is the overlap's structure with every sign clear, and computes the result
+// from it. Depends on nothing but the polygons, the margin and `lens`.
+bool lens_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double margin, Lens lens,
+                  Overlap& result) {
+  const int n = static_cast<int>(p.size());
+  const int m = static_cast<int>(q.size());
+  const int i1 = lens.p_in;
+  const int i2 = lens.p_out;
+  const int ja = lens.q_out;
+  const int jb = lens.q_in;
+  const bool p_chain = i1 != i2;  // whether p has vertices inside q
+  const bool q_chain = ja != jb;
+  if (!p_chain && !q_chain) return false;
+  const int i1n = next_index(i1, n);
+  const int i2n = next_index(i2, n);
+  const int jan = next_index(ja, m);
+  const int jbn = next_index(jb, m);
+  const Vec2 ep1 = p[i1n] - p[i1];
+  const Vec2 ep2 = p[i2n] - p[i2];
+  const Vec2 eqa = q[jan] - q[ja];
+  const Vec2 eqb = q[jbn] - q[jb];
+  const double tp1 = margin * norm1(ep1);
+  const double tp2 = margin * norm1(ep2);
+  const double tqa = margin * norm1(eqa);
+  const double tqb = margin * norm1(eqb);
+  // X1: p's edge i1 crosses q's line ja inwards, q's edge ja crosses p's line i1 outwards.
+  const double a1 = side(q[ja], eqa, p[i1]);
+  const double b1 = side(q[ja], eqa, p[i1n]);
+  const double c1 = side(p[i1], ep1, q[ja]);
+  const double d1 = side(p[i1], ep1, q[jan]);
+  // X2: p's edge i2 crosses q's line jb outwards, q's edge jb crosses p's line i2 inwards.
+  const double a2 = side(q[jb], eqb, p[i2]);
+  const double b2 = side(q[jb], eqb, p[i2n]);
+  const double c2 = side(p[i2], ep2, q[jb]);
+  const double d2 = side(p[i2], ep2, q[jbn]);
+  if (!(a1 < -tqa && b1 > tqa && c1 > tp1 && d1 < -tp1 && a2 > tqb && b2 < -tqb && c2 < -tp2 &&
+        d2 > tp2)) {
+    return false;
+  }
+  // Crossing angles: b1 - a1 is cross(p's edge, q's edge), and the 1-norms bound the lengths.
+  if (!(b1 - a1 >= kMinCrossingSine * norm1(ep1) * norm1(eqa) &&
+        a2 - b2 >= kMinCrossingSine * norm1(ep2) * norm1(eqb))) {
+    return false;
+  }
+  // Where the crossings lie along p's edges.
+  const double t1 = a1 / (a1 - b1);
+  const double t2 = a2 / (a2 - b2);
+  if (p_chain) {
+    const bool in = q_chain ? chain_in_quad(p, i1n, i2, q, ja, jan, jb, jbn, margin)
+                            : chain_in_quad(p, i1n, i2, q, prev_index(ja, m), ja, jan,
+                                            next_index(jan, m), margin);
+    if (!in) return false;
+  } else if (!((t2 - t1) * norm1(ep1) > 2.0 * margin)) {
+    return false;  // X1 must come before X2 along the edge
+  }
+  if (q_chain) {
+    const bool in = p_chain ? chain_in_quad(q, jbn, ja, p, i2, i2n, i1, i1n, margin)
+                            : chain_in_quad(q, jbn, ja, p, prev_index(i1, n), i1, i1n,
+                                            next_index(i1n, n), margin);
+    if (!in) return false;
+  } else {
+    const double s1 = c1 / (c1 - d1);
+    const double s2 = c2 / (c2 - d2);
+    if (!((s1 - s2) * norm1(eqa) > 2.0 * margin)) {
+      return false;  // X2 must come before X1 along the edge
+    }
+  }
+
+  // Shoelace over X1, p's chain, X2, q's chain: a fan from X1, in coordinates about p[i1].
+  const Vec2 o = p[i1];
+  const Vec2 x1 = t1 * ep1;
+  const Vec2 x2 = (p[i2] - o) + t2 * ep2;
+  double twice_area = 0.0;
+  Vec2 prev = x2 - x1;
+  if (p_chain) {
+    prev = p[i1n] - o - x1;
+    for (int k = i1n; k != i2;) {
+      k = next_index(k, n);
+      const Vec2 r = p[k] - o - x1;
+      twice_area += cross(prev, r);
+      prev = r;
+    }
+    const Vec2 r = x2 - x1;
+    twice_area += cross(prev, r);
+    prev = r;
+  }
+  if (q_chain) {
+    for (int k = jbn;; k = next_index(k, m)) {
+      const Vec2 r = q[k] - o - x1;
+      twice_area += cross(prev, r);
+      prev = r;
+      if (k == ja) break;
+    }
+  }
+  const double area = 0.5 * twice_area;
+  if (!(area > 0.0)) return false;
+  result.area = area;
+  result.c1 = o + x1;
+  result.c2 = o + x2;
+  result.crossings = 2;
+  result.contained = false;
+  return true;
+}
+
+// A polygon's edges with the margin of each edge's side test, for the search from scratch.
+struct EdgeSet {
+  EdgeSet(std::span<const Vec2> vertices, double margin) : v(vertices) {
+    const int n = static_cast<int>(v.size());
+    for (int i = 0; i < n; ++i) {
+      e[i] = v[next_index(i, n)] - v[i];
+      tol[i] = margin * norm1(e[i]);
+    }
+  }
+  bool inside(int i, Vec2 w) const { return side(v[i], e[i], w) > tol[i]; }
+  bool outside(int i, Vec2 w) const { return side(v[i], e[i], w) < -tol[i]; }
+  int size() const { return static_cast<int>(v.size()); }
+  // Whether w is inside every edge by the margin, testing from edge `start` on; on failure
+  // `start` becomes the edge that failed, where the next nearby vertex likely fails too.
+  bool inside_all(Vec2 w, int& start) const {
+    const int n = size();
+    int i = start;
+    for (int count = 0; count < n; ++count) {
+      if (!inside(i, w)) {
+        start = i;
+        return false;
+      }
+      i = next_index(i, n);
+    }
+    return true;
+  }
+
+  std::span<const Vec2> v;
+  union {  // uninitialised, as the clip buffers
+    std::array<Vec2, kMaxPolygonVertices> e;
+  };
+  std::array<double, kMaxPolygonVertices> tol;
+};
+
+// The cyclic run of set flags, as the index before it and its last index; false unless there
+// is exactly one run, neither empty nor everything.
+bool single_run(const std::array<bool, kMaxPolygonVertices>& flag, int n, int& before, int& last) {
+  int runs = 0;
+  for (int i = 0; i < n; ++i) {
+    const int prev = prev_index(i, n);
+    if (flag[i] && !flag[prev]) {
+      before = prev;
+      ++runs;
+    }
+    if (flag[i] && !flag[next_index(i, n)]) last = i;
+  }
+  return runs == 1;
+}
+
+// Finds the overlap's structure from scratch and computes it, or returns false. Whatever
+// lens_overlap accepts, this finds: the vertices it puts inside the other polygon are inside
+// it by the margin, so pass this test with half the margin, and no vertex outside can pass it;
+// the candidates for an edge crossed twice include the one lens_overlap accepts.
+bool find_lens(std::span<const Vec2> p, std::span<const Vec2> q, double margin, Lens& lens,
+               Overlap& result) {
+  const EdgeSet ep(p, 0.5 * margin);
+  const EdgeSet eq(q, 0.5 * margin);
+  const int n = ep.size();
+  const int m = eq.size();
+  std::array<bool, kMaxPolygonVertices> p_in_q;
+  std::array<bool, kMaxPolygonVertices> q_in_p;
+  bool any_p = false;
+  bool any_q = false;
+  int start = 0;
+  for (int i = 0; i < n; ++i) {
+    p_in_q[i] = eq.inside_all(p[i], start);
+    any_p |= p_in_q[i];
+  }
+  start = 0;
+  for (int j = 0; j < m; ++j) {
+    q_in_p[j] = ep.inside_all(q[j], start);
+    any_q |= q_in_p[j];
+  }
+  if (!any_p && !any_q) return false;
+  if (any_p && !single_run(p_in_q, n, lens.p_in, lens.p_out)) return false;
+  if (any_q && !single_run(q_in_p, m, lens.q_in, lens.q_out)) return false;
+  if (any_p && any_q) return lens_overlap(p, q, margin, lens, result);
+  if (any_p) {
+    // q's edge crossed twice has both of p's vertices next to the chain beyond it.
+    const Vec2 before = p[lens.p_in];
+    const Vec2 after = p[next_index(lens.p_out, n)];
+    for (int j = 0; j < m; ++j) {
+      if (!eq.outside(j, before) || !eq.outside(j, after)) continue;
+      lens.q_in = lens.q_out = j;
+      if (lens_overlap(p, q, margin, lens, result)) return true;
+    }
+    return false;
+  }
+  const Vec2 before = q[lens.q_in];
+  const Vec2 after = q[next_index(lens.q_out, m)];
+  for (int i = 0; i < n; ++i) {
+    if (!ep.outside(i, before) || !ep.outside(i, after)) continue;
+    lens.p_in = lens.p_out = i;
+    if (lens_overlap(p, q, margin, lens, result)) return true;
+  }
+  return false;
+}
+
+// Bounds every coordinate difference between vertices of p and q: the L1 size of their
+// bounding box. Minima and maxima are exact, so the SSE2 version gives the same bits.
+double extent(std::span<const Vec2> p, std::span<const Vec2> q) {
+#if defined(__SSE2__)
+  __m128d lo = _mm_loadu_pd(&p[0].x);
+  __m128d hi = lo;
+  const auto grow = [&](std::span<const Vec2> poly) {
+    for (const Vec2& v : poly) {
+      const __m128d w = _mm_loadu_pd(&v.x);
+      lo = _mm_min_pd(lo, w);
+      hi = _mm_max_pd(hi, w);
+    }
+  };
+  grow(p);
+  grow(q);
+  const __m128d size = _mm_sub_pd(hi, lo);
+  return _mm_cvtsd_f64(size) + _mm_cvtsd_f64(_mm_unpackhi_pd(size, size));
+#else
+  Vec2 lo = p[0];
+  Vec2 hi = p[0];
+  for (const std::span<const Vec2> poly : {p, q}) {
+    for (const Vec2 v : poly) {
+      lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
+      hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
+    }
+  }
+  return (hi.x - lo.x) + (hi.y - lo.y);
+#endif
+}
+
+// The overlap by direct construction, trying the cached crossing edges first; false if the
+// situation is not the simple one (then the clipper decides). Stores the edges found.
+bool direct_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache,
+                    Overlap& result) {
+  const double margin = kLensMargin * extent(p, q);
+  Lens lens{cache.lens_p_in, cache.lens_p_out, cache.lens_q_in, cache.lens_q_out};
+  const int n = static_cast<int>(p.size());
+  const int m = static_cast<int>(q.size());
+  const bool hint = lens.p_in >= 0 && lens.p_in < n && lens.p_out >= 0 && lens.p_out < n &&
+                    lens.q_in >= 0 && lens.q_in < m && lens.q_out >= 0 && lens.q_out < m;
+  if (!(hint && lens_overlap(p, q, margin, lens, result)) &&
+      !find_lens(p, q, margin, lens, result)) {
+    return false;
+  }
+  cache = {};
+  cache.lens_p_in = static_cast<std::int8_t>(lens.p_in);
+  cache.lens_p_out = static_cast<std::int8_t>(lens.p_out);
+  cache.lens_q_in = static_cast<std::int8_t>(lens.q_in);
+  cache.lens_q_out = static_cast<std::int8_t>(lens.q_out);
+  return true;
+}
+
 // Full computation: separating-axis test on the subject's edges, then clipping (which tests
 // the clipper's edges). Never reads the cache. Clips the polygon with more vertices (the
 // grain, when the other is a wall rectangle) by the one with fewer half-planes.
@@ -320,6 +639,8 @@ Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, Overlap
       return {};
     }
   }
+  Overlap result;
+  if (direct_overlap(p, q, cache, result)) return result;
   return full_overlap(p, q, cache);
 }
 

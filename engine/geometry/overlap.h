@@ -14,6 +14,12 @@ struct OverlapCache {
   // Last separating axis: an edge index of p (axis_of_p) or of q, or -1 if none known.
   std::int16_t separating_edge = -1;
   bool axis_of_p = true;
+  // Last light contact's crossing edges (p's edge where p enters q, p's edge where it leaves,
+  // q's edge where q enters p, q's edge where it leaves), or -1: a guess that is verified.
+  std::int8_t lens_p_in = -1;
+  std::int8_t lens_p_out = -1;
+  std::int8_t lens_q_in = -1;
+  std::int8_t lens_q_out = -1;
 };
 
 // The overlap of two convex polygons as the contact law needs it (paper, "Simulation method").

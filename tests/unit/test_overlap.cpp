@@ -370,6 +370,126 @@ TEST(OverlapCache, NeverChangesTheResult) {
   EXPECT_GT(contacts, 500);
 }
 
+TEST(OverlapCache, LensHintNeverChangesTheResult) {
+  // Light contacts drifting so that vertices enter and leave the overlap: the crossing edges
+  // carried in the cache, a random guess and a hint from another pair must all give the bits
+  // of a fresh call.
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Poly wall = rectangle({-0.025, -1.0}, {0.025, 1.0});
+  OverlapCache other;
+  int contacts = 0;
+  for (int pair = 0; pair < 100; ++pair) {
+    const bool on_wall = pair % 4 == 0;
+    const Poly a = on_wall ? wall : regular_polygon(3 + pair % 10, 0.009);
+    const Poly b = regular_polygon(10, 0.0063);
+    OverlapCache cache;
+    double spin = 2 * kPi * unit(rng);
+    double direction = 2 * kPi * unit(rng);
+    const double depth = 0.0063 * std::pow(10.0, -7.0 + 5.0 * unit(rng));
+    for (int step = 0; step < 20; ++step) {
+      spin += 0.02 * (unit(rng) - 0.5);
+      direction += 0.02 * (unit(rng) - 0.5);
+      const Vec2 u{std::cos(direction), std::sin(direction)};
+      const Poly q = sunk_into(a, placed(b, spin, {}), u, depth * (0.5 + unit(rng)), {});
+      const Overlap fresh = convex_overlap(a, q);
+      ASSERT_TRUE(bit_identical(convex_overlap(a, q, cache), fresh)) << pair << " " << step;
+      ASSERT_TRUE(bit_identical(convex_overlap(a, q, other), fresh)) << pair << " " << step;
+      OverlapCache guess;
+      guess.lens_p_in = static_cast<std::int8_t>(unit(rng) * 12);
+      guess.lens_p_out = static_cast<std::int8_t>(unit(rng) * 12);
+      guess.lens_q_in = static_cast<std::int8_t>(unit(rng) * 12);
+      guess.lens_q_out = static_cast<std::int8_t>(unit(rng) * 12);
+      ASSERT_TRUE(bit_identical(convex_overlap(a, q, guess), fresh)) << pair << " " << step;
+      // The guess that a fresh call stores, tried again after a small move.
+      OverlapCache stored;
+      convex_overlap(a, q, stored);
+      Poly moved = q;
+      for (Vec2& v : moved) v += 0.1 * depth * perp(u);
+      ASSERT_TRUE(bit_identical(convex_overlap(a, moved, stored), convex_overlap(a, moved)));
+      contacts += fresh.crossings == 2;
+    }
+  }
+  std::printf("lens hints: %d contacts\n", contacts);
+  EXPECT_GT(contacts, 1900);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The direct construction's limits: light contacts on either side of the crossing-angle and
+// depth limits where it hands over to the clipper must agree with the 50-digit overlap and
+// change smoothly across the limits.
+
+void expect_matches_precise(const Poly& p, const Poly& q, double crossing_tolerance) {
+  const Overlap o = convex_overlap(p, q);
+  const testing::PreciseOverlap precise = testing::precise_overlap(p, q);
+  double extent = 0.0;
+  for (const Vec2 v : p) extent = std::max({extent, std::abs(v.x), std::abs(v.y)});
+  for (const Vec2 v : q) extent = std::max({extent, std::abs(v.x), std::abs(v.y)});
+  ASSERT_EQ(o.area > 0.0, precise.area > 0.0) << o.area << " " << precise.area;
+  ASSERT_NEAR(o.area, precise.area, 64 * kEps * extent * precise.perimeter);
+  if (precise.area <= 0.0) return;
+  ASSERT_EQ(o.crossings, 2);
+  ASSERT_FALSE(o.contained);
+  const std::vector<Vec2> points = testing::reference_boundary_crossings(p, q);
+  if (points.size() == 2) {
+    const double direct = std::max(length(o.c1 - points[0]), length(o.c2 - points[1]));
+    const double swapped = std::max(length(o.c1 - points[1]), length(o.c2 - points[0]));
+    ASSERT_LE(std::min(direct, swapped), crossing_tolerance);
+  }
+  // Orientation: perp(c2 - c1) points from q into p.
+  EXPECT_GT(dot(perp(o.c2 - o.c1), polygon_centroid(p) - o.c1), 0.0);
+  EXPECT_LT(dot(perp(o.c2 - o.c1), polygon_centroid(q) - o.c1), 0.0);
+  OverlapCache cache;
+  ASSERT_TRUE(bit_identical(convex_overlap(p, q, cache), o));
+  ASSERT_TRUE(bit_identical(convex_overlap(p, q, cache), o));  // with the stored crossing edges
+}
+
+TEST(ConvexOverlapDirect, TiltSweepAcrossTheCrossingAngleLimit) {
+  // A decagon face down on a wall, tilted by phi about the face's midpoint and sunk so that
+  // the face crosses the wall's face at a quarter of its length: the crossing angle is phi,
+  // below and above the direct construction's limit of 1e-3.
+  const double r = 0.009;
+  const double s = 2 * r * std::sin(kPi / 10);
+  const Poly base = placed(regular_polygon(10, r), -kPi / 2 - kPi / 10, {});  // edge 0 at bottom
+  for (const double phi : {1e-6, 1e-4, 5e-4, 9.9e-4, 1e-3, 1.01e-3, 2e-3, 1e-2, 0.1}) {
+    for (const double sign : {1.0, -1.0}) {
+      Poly deca = placed(base, sign * phi, {});
+      const Vec2 mid = 0.5 * (deca[0] + deca[1]);
+      for (Vec2& v : deca) v += Vec2{0.3, 0.2} - mid;
+      // The wall's top at the height the tilted face reaches a quarter of the way along.
+      const double top = 0.2 + 0.25 * s * std::sin(phi);
+      const Poly wall = rectangle({-0.7, top - 0.05}, {1.3, top});
+      const double tolerance = 64 * kEps * 2.0 / std::sin(phi) + 1e-15;
+      expect_matches_precise(deca, wall, tolerance);
+      if (::testing::Test::HasFatalFailure()) return;
+      expect_matches_precise(wall, deca, tolerance);
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+  }
+}
+
+TEST(ConvexOverlapDirect, DepthSweepAcrossTheMarginLimit) {
+  // Decagon pairs and a decagon on a wall sunk from 1e-3 of the radius down to round-off:
+  // the direct construction hands over near 1e-10 of the coordinates' extent.
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Poly wall_base = rectangle({-0.025, -1.0}, {0.025, 1.0});
+  for (int trial = 0; trial < 60; ++trial) {
+    const bool on_wall = trial % 3 == 0;
+    const Poly p =
+        on_wall ? placed(wall_base, 2 * kPi * unit(rng), {unit(rng), unit(rng)})
+                : placed(regular_polygon(10, 0.009), 2 * kPi * unit(rng), {unit(rng), unit(rng)});
+    const Poly base = placed(regular_polygon(10, 0.0063), 2 * kPi * unit(rng), {});
+    const double angle = 2 * kPi * unit(rng);
+    const Vec2 anchor = anchor_in(p, 0.002, unit(rng));
+    for (double depth = 1e-3; depth > 1e-13; depth *= 0.1) {
+      const Poly q = sunk_into(p, base, {std::cos(angle), std::sin(angle)}, 0.0063 * depth, anchor);
+      expect_matches_precise(p, q, 1e-9 * 0.0063);
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Against Boost.Geometry.
 
