@@ -371,28 +371,26 @@ bool lens_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double margi
   const int i2n = next_index(i2, n);
   const int jan = next_index(ja, m);
   const int jbn = next_index(jb, m);
-  const Vec2 ep1 = p[i1n] - p[i1];
-  const Vec2 ep2 = p[i2n] - p[i2];
-  const Vec2 eqa = q[jan] - q[ja];
-  const Vec2 eqb = q[jbn] - q[jb];
-  const double tp1 = margin * norm1(ep1);
-  const double tp2 = margin * norm1(ep2);
-  const double tqa = margin * norm1(eqa);
-  const double tqb = margin * norm1(eqb);
   // X1: p's edge i1 crosses q's line ja inwards, q's edge ja crosses p's line i1 outwards.
+  const Vec2 ep1 = p[i1n] - p[i1];
+  const Vec2 eqa = q[jan] - q[ja];
+  const double tp1 = margin * norm1(ep1);
+  const double tqa = margin * norm1(eqa);
   const double a1 = side(q[ja], eqa, p[i1]);
   const double b1 = side(q[ja], eqa, p[i1n]);
   const double c1 = side(p[i1], ep1, q[ja]);
   const double d1 = side(p[i1], ep1, q[jan]);
+  if (!(a1 < -tqa && b1 > tqa && c1 > tp1 && d1 < -tp1)) return false;
   // X2: p's edge i2 crosses q's line jb outwards, q's edge jb crosses p's line i2 inwards.
+  const Vec2 ep2 = p[i2n] - p[i2];
+  const Vec2 eqb = q[jbn] - q[jb];
+  const double tp2 = margin * norm1(ep2);
+  const double tqb = margin * norm1(eqb);
   const double a2 = side(q[jb], eqb, p[i2]);
   const double b2 = side(q[jb], eqb, p[i2n]);
   const double c2 = side(p[i2], ep2, q[jb]);
   const double d2 = side(p[i2], ep2, q[jbn]);
-  if (!(a1 < -tqa && b1 > tqa && c1 > tp1 && d1 < -tp1 && a2 > tqb && b2 < -tqb && c2 < -tp2 &&
-        d2 > tp2)) {
-    return false;
-  }
+  if (!(a2 > tqb && b2 < -tqb && c2 < -tp2 && d2 > tp2)) return false;
   // Crossing angles: b1 - a1 is cross(p's edge, q's edge), and the 1-norms bound the lengths.
   if (!(b1 - a1 >= kMinCrossingSine * norm1(ep1) * norm1(eqa) &&
         a2 - b2 >= kMinCrossingSine * norm1(ep2) * norm1(eqb))) {
@@ -539,8 +537,13 @@ bool find_lens(std::span<const Vec2> p, std::span<const Vec2> q, double margin, 
     // q's edge crossed twice has both of p's vertices next to the chain beyond it.
     const Vec2 before = p[lens.p_in];
     const Vec2 after = p[next_index(lens.p_out, n)];
+    const int i1 = lens.p_in;
     for (int j = 0; j < m; ++j) {
-      if (!eq.outside(j, before) || !eq.outside(j, after)) continue;
+      // lens_overlap's first signs, with the half margin: the edge crosses p's edge i1.
+      if (!eq.outside(j, before) || !eq.outside(j, after) || !ep.inside(i1, q[j]) ||
+          !ep.outside(i1, q[next_index(j, m)])) {
+        continue;
+      }
       lens.q_in = lens.q_out = j;
       if (lens_overlap(p, q, margin, lens, result)) return true;
     }
@@ -548,8 +551,12 @@ bool find_lens(std::span<const Vec2> p, std::span<const Vec2> q, double margin, 
   }
   const Vec2 before = q[lens.q_in];
   const Vec2 after = q[next_index(lens.q_out, m)];
+  const int ja = lens.q_out;
   for (int i = 0; i < n; ++i) {
-    if (!ep.outside(i, before) || !ep.outside(i, after)) continue;
+    if (!ep.outside(i, before) || !ep.outside(i, after) || !eq.outside(ja, p[i]) ||
+        !eq.inside(ja, p[next_index(i, n)])) {
+      continue;
+    }
     lens.p_in = lens.p_out = i;
     if (lens_overlap(p, q, margin, lens, result)) return true;
   }
@@ -586,32 +593,40 @@ double extent(std::span<const Vec2> p, std::span<const Vec2> q) {
 #endif
 }
 
-// The overlap by direct construction, trying the cached crossing edges first; false if the
-// situation is not the simple one (then the clipper decides). Stores the edges found.
-bool direct_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache,
-                    Overlap& result) {
-  const double margin = kLensMargin * extent(p, q);
-  Lens lens{cache.lens_p_in, cache.lens_p_out, cache.lens_q_in, cache.lens_q_out};
-  const int n = static_cast<int>(p.size());
-  const int m = static_cast<int>(q.size());
-  const bool hint = lens.p_in >= 0 && lens.p_in < n && lens.p_out >= 0 && lens.p_out < n &&
-                    lens.q_in >= 0 && lens.q_in < m && lens.q_out >= 0 && lens.q_out < m;
-  if (!(hint && lens_overlap(p, q, margin, lens, result)) &&
-      !find_lens(p, q, margin, lens, result)) {
-    return false;
-  }
+// The lens's crossing edges as the cache keeps them (a guess, verified before use).
+Lens cached_lens(const OverlapCache& cache, int n, int m) {
+  const Lens lens{cache.lens_p_in, cache.lens_p_out, cache.lens_q_in, cache.lens_q_out};
+  const bool valid = lens.p_in >= 0 && lens.p_in < n && lens.p_out >= 0 && lens.p_out < n &&
+                     lens.q_in >= 0 && lens.q_in < m && lens.q_out >= 0 && lens.q_out < m;
+  return valid ? lens : Lens{-1, -1, -1, -1};
+}
+
+void store_lens(Lens lens, OverlapCache& cache) {
   cache = {};
   cache.lens_p_in = static_cast<std::int8_t>(lens.p_in);
   cache.lens_p_out = static_cast<std::int8_t>(lens.p_out);
   cache.lens_q_in = static_cast<std::int8_t>(lens.q_in);
   cache.lens_q_out = static_cast<std::int8_t>(lens.q_out);
-  return true;
 }
 
-// Full computation: separating-axis test on the subject's edges, then clipping (which tests
-// the clipper's edges). Never reads the cache. Clips the polygon with more vertices (the
-// grain, when the other is a wall rectangle) by the one with fewer half-planes.
+// Full computation: the crossing edges from the cache if they prove the simple case; else the
+// separating-axis test on the subject's edges, the direct construction from scratch, and
+// clipping (which tests the clipper's edges) for anything else. A certified lens leaves every
+// edge a vertex of the other polygon a margin inside, so no separating axis exists and the
+// order of these steps doesn't matter. Clips the polygon with more vertices (the grain, when
+// the other is a wall rectangle) by the one with fewer half-planes.
 Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache) {
+  Overlap result;
+  Lens lens = cached_lens(cache, static_cast<int>(p.size()), static_cast<int>(q.size()));
+  const bool hint = lens.p_in >= 0;
+  double margin = 0.0;
+  if (hint) {
+    margin = kLensMargin * extent(p, q);
+    if (lens_overlap(p, q, margin, lens, result)) {
+      store_lens(lens, cache);
+      return result;
+    }
+  }
   const bool subject_is_p = p.size() >= q.size();
   const std::span<const Vec2> subject = subject_is_p ? p : q;
   const std::span<const Vec2> clipper = subject_is_p ? q : p;
@@ -619,6 +634,11 @@ Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCa
   if (edge >= 0) {
     cache = {static_cast<std::int16_t>(edge), subject_is_p};
     return {};
+  }
+  if (!hint) margin = kLensMargin * extent(p, q);
+  if (find_lens(p, q, margin, lens, result)) {
+    store_lens(lens, cache);
+    return result;
   }
   cache = {};
   return clip_overlap(subject, clipper, subject_is_p, cache);
@@ -639,8 +659,6 @@ Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, Overlap
       return {};
     }
   }
-  Overlap result;
-  if (direct_overlap(p, q, cache, result)) return result;
   return full_overlap(p, q, cache);
 }
 
