@@ -271,7 +271,11 @@ Overlap clip_overlap(std::span<const Vec2> subject, std::span<const Vec2> clippe
     }
     int inside = -1;
     const ClipResult r = clip_half_plane(*current, a, e, *spare, inside);
-    if (r == ClipResult::kEmpty) return {};
+    if (r == ClipResult::kEmpty) {
+      // Likely a separating axis: worth remembering, as the warm start verifies it first.
+      cache = {static_cast<std::int16_t>(j), !subject_is_p};
+      return {};
+    }
     // The separating-axis test of this edge: before the first cut the vertex found inside is
     // the subject's own and the test's likely witness; after it, the last witness is.
     if (!cut && inside >= 0) witness = inside;
