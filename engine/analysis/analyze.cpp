@@ -61,6 +61,20 @@ json statistics_json(const SeriesStatistics& s, std::span<const double> phi,
   j["tau_int_var"] = number(s.tau_int_var);
   j["n_eff"] = number(s.n_eff_mean);
   j["n_eff_var"] = number(s.n_eff_var);
+  j["phi_mean_ci95_blocking"] = pair(s.mean_ci95_blocking.lo, s.mean_ci95_blocking.hi);
+  j["phi_std_ci95_blocking"] = pair(s.std_ci95_blocking.lo, s.std_ci95_blocking.hi);
+  j["blocking"] = {{"level", s.blocking.level},
+                   {"block_length", s.blocking.block_length},
+                   {"blocks", s.blocking.blocks},
+                   {"phi_mean_stderr", number(s.blocking.stderr_mean)},
+                   {"phi_mean_stderr_error", number(s.blocking.stderr_error)},
+                   {"lag1", number(s.blocking.lag1)},
+                   {"plateau", s.blocking.plateau},
+                   {"phi_mean_stderr_by_level", numbers(s.blocking.stderr_by_level)},
+                   {"n_eff", number(s.n_eff_blocking)},
+                   {"n_eff_var", number(s.n_eff_var_blocking)},
+                   {"var_level", s.blocking_var.level},
+                   {"var_plateau", s.blocking_var.plateau}};
   const PrecisionCurve c = precision_curve(phi);
   j["precision"] = {{"taps", c.taps},
                     {"phi_mean_half_width", numbers(c.mean_half_width)},

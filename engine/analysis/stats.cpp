@@ -74,6 +74,47 @@ double integrated_autocorrelation_time(std::span<const double> x) {
   return std::max(tau, 0.5);
 }
 
+namespace {
+// Lag-1 autocorrelation with the biased autocovariance (0 for a constant series).
+double lag1_autocorrelation(std::span<const double> x) {
+  const double m = mean(x);
+  double c0 = 0.0, c1 = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    c0 += (x[i] - m) * (x[i] - m);
+    if (i + 1 < x.size()) c1 += (x[i] - m) * (x[i + 1] - m);
+  }
+  return c0 > 0.0 ? c1 / c0 : 0.0;
+}
+}  // namespace
+
+BlockingEstimate blocking_standard_error(std::span<const double> x) {
+  if (x.size() < 2) throw std::invalid_argument("blocking needs two values");
+  std::vector<double> y(x.begin(), x.end());
+  BlockingEstimate chosen;
+  bool found = false;
+  for (int level = 0; level == 0 || y.size() >= kMinBlocks; ++level) {
+    const std::size_t n = y.size();
+    BlockingEstimate e;
+    e.level = level;
+    e.block_length = std::size_t{1} << level;
+    e.blocks = n;
+    e.stderr_mean = standard_deviation(y) / std::sqrt(static_cast<double>(n));
+    e.stderr_error = e.stderr_mean / std::sqrt(2.0 * static_cast<double>(n - 1));
+    e.lag1 = lag1_autocorrelation(y);
+    chosen.stderr_by_level.push_back(e.stderr_mean);
+    if (!found) {
+      e.plateau = std::abs(e.lag1) < kPlateauLag1 / std::sqrt(static_cast<double>(n));
+      e.stderr_by_level = std::move(chosen.stderr_by_level);
+      chosen = std::move(e);
+      found = chosen.plateau;
+    }
+    if (n < 2 * kMinBlocks) break;  // the next level would have fewer than kMinBlocks
+    for (std::size_t i = 0; i < n / 2; ++i) y[i] = 0.5 * (y[2 * i] + y[2 * i + 1]);
+    y.resize(n / 2);
+  }
+  return chosen;
+}
+
 SeriesStatistics series_statistics(std::span<const double> phi) {
   SeriesStatistics s;
   s.n = phi.size();
@@ -91,6 +132,17 @@ SeriesStatistics series_statistics(std::span<const double> phi) {
   s.n_eff_var = n / (2.0 * s.tau_int_var);
   s.mean_ci95_autocorr = mean_ci95(s.mean, s.std, s.n_eff_mean);
   s.std_ci95_autocorr = std_ci95(s.std, s.n_eff_var);
+  s.blocking = blocking_standard_error(phi);
+  s.blocking_var = blocking_standard_error(squared);
+  const double sd_squared = standard_deviation(squared);
+  s.n_eff_blocking = s.blocking.stderr_mean > 0.0 ? std::pow(s.std / s.blocking.stderr_mean, 2) : n;
+  s.n_eff_var_blocking =
+      s.blocking_var.stderr_mean > 0.0 ? std::pow(sd_squared / s.blocking_var.stderr_mean, 2) : n;
+  // Block means are (nearly) independent at the plateau: Student t with n_k - 1 dof.
+  s.mean_ci95_blocking =
+      mean_ci95(s.mean, s.blocking.stderr_mean * std::sqrt(static_cast<double>(s.blocking.blocks)),
+                static_cast<double>(s.blocking.blocks));
+  s.std_ci95_blocking = std_ci95(s.std, s.n_eff_var_blocking);
   return s;
 }
 

@@ -39,19 +39,50 @@ std::vector<double> autocorrelation(std::span<const double> x, std::size_t max_l
 double integrated_autocorrelation_time(std::span<const double> x);
 inline constexpr double kWindowFactor = 6.0;
 
+/// Flyvbjerg–Petersen blocking: the series is replaced again and again by the means of
+/// consecutive pairs; at level k (blocks of 2^k taps, n_k of them) the error of the mean is
+/// estimated as s_k/sqrt(n_k), s_k the standard deviation of the block means. The estimate
+/// grows with k until the blocks are longer than the correlation and then stays on a
+/// plateau. Plateau rule: the first level whose block means have a lag-1 autocorrelation
+/// below kPlateauLag1/sqrt(n_k) (one standard error of that estimate for uncorrelated
+/// means; 1.96 would stop too early for short series, where the test has little power),
+/// among the levels with at least kMinBlocks blocks; when none qualifies, the last such
+/// level, with `plateau` false.
+struct BlockingEstimate {
+  int level = 0;
+  std::size_t block_length = 1;
+  std::size_t blocks = 0;
+  double stderr_mean = 0.0;   ///< s_k/sqrt(n_k)
+  double stderr_error = 0.0;  ///< its own error, stderr/sqrt(2 (n_k - 1))
+  double lag1 = 0.0;          ///< lag-1 autocorrelation of the block means at that level
+  bool plateau = false;
+  std::vector<double> stderr_by_level;  ///< s_k/sqrt(n_k) for every level with >= kMinBlocks
+};
+inline constexpr std::size_t kMinBlocks = 16;
+inline constexpr double kPlateauLag1 = 1.0;
+
+/// Requires at least 2 values; below kMinBlocks only level 0 exists.
+BlockingEstimate blocking_standard_error(std::span<const double> x);
+
 /// Everything reported about one series' mean and spread.
 struct SeriesStatistics {
   std::size_t n = 0;
   double mean = 0.0;
   double std = 0.0;
-  Interval mean_ci95;           ///< textbook, independent taps
-  Interval std_ci95;            ///< textbook, independent taps
-  double tau_int_mean = 0.5;    ///< τ_int of φ
-  double tau_int_var = 0.5;     ///< τ_int of (φ - φ̄)², governs the error of σ
-  double n_eff_mean = 0.0;      ///< n / (2 τ_int_mean)
-  double n_eff_var = 0.0;       ///< n / (2 τ_int_var)
-  Interval mean_ci95_autocorr;  ///< with n_eff_mean in place of n
-  Interval std_ci95_autocorr;   ///< with n_eff_var in place of n
+  Interval mean_ci95;               ///< textbook, independent taps
+  Interval std_ci95;                ///< textbook, independent taps
+  double tau_int_mean = 0.5;        ///< τ_int of φ
+  double tau_int_var = 0.5;         ///< τ_int of (φ - φ̄)², governs the error of σ
+  double n_eff_mean = 0.0;          ///< n / (2 τ_int_mean)
+  double n_eff_var = 0.0;           ///< n / (2 τ_int_var)
+  Interval mean_ci95_autocorr;      ///< with n_eff_mean in place of n
+  Interval std_ci95_autocorr;       ///< with n_eff_var in place of n
+  BlockingEstimate blocking;        ///< of φ
+  BlockingEstimate blocking_var;    ///< of (φ - φ̄)², for the interval of σ
+  double n_eff_blocking = 0.0;      ///< s²/stderr², s the sample standard deviation of φ
+  double n_eff_var_blocking = 0.0;  ///< the same for (φ - φ̄)²
+  Interval mean_ci95_blocking;      ///< x̄ ± t_{n_k - 1} · blocking stderr
+  Interval std_ci95_blocking;       ///< std_ci95 with n_eff_var_blocking
 };
 
 SeriesStatistics series_statistics(std::span<const double> phi);

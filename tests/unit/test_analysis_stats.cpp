@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -106,6 +107,60 @@ TEST(AnalysisStats, AutocorrelationCorrectedIntervalsCoverAr1Series) {
   EXPECT_GT(c_std, 0.90);
   EXPECT_LT(c_std, 0.985);
   EXPECT_NEAR(c_textbook, 0.49, 0.06);
+}
+
+// Blocking on independent taps: the plateau is (nearly) at once and the error is s/sqrt(n);
+// on AR(1) with ρ = 0.8 (τ = 4.5, so the true error is sqrt(2τ/n) = sqrt(9/n)) the plateau
+// needs blocks much longer than τ. At the chosen level (n/2^k ≈ 300 blocks) the estimate
+// has a sampling error of about 4 % and a bias of about -40/(9·2^k) in the variance
+// (AR(1): Var of a block mean = (2τ - 2ρ(1 - ρ^B)/(B(1 - ρ)²)) σ²/B): tolerance 12 %.
+TEST(AnalysisStats, BlockingFindsThePlateauOfAr1AndIndependentTaps) {
+  std::mt19937_64 rng(3);
+  const auto white = gaussian_sample(20000, 0.0, 1.0, rng);
+  const BlockingEstimate w = blocking_standard_error(white);
+  EXPECT_TRUE(w.plateau);
+  EXPECT_LE(w.level, 2);
+  EXPECT_NEAR(w.stderr_mean * std::sqrt(20000.0), 1.0, 0.06);
+  const auto x = ar1_sample(20000, 0.8, rng);
+  const BlockingEstimate b = blocking_standard_error(x);
+  EXPECT_TRUE(b.plateau);
+  EXPECT_GE(b.block_length, 16u);  // longer than a few τ
+  EXPECT_GE(b.blocks, kMinBlocks);
+  EXPECT_NEAR(b.stderr_mean / std::sqrt(9.0 / 20000.0), 1.0, 0.12);
+  // Level 0 is the textbook error, 3 times too small here.
+  EXPECT_NEAR(b.stderr_by_level.front() / std::sqrt(1.0 / 20000.0), 1.0, 0.05);
+  EXPECT_EQ(b.stderr_by_level.size(), 11u);  // 20000 / 2^10 = 19 blocks >= 16
+}
+
+// A series too short to block: level 0 only, no plateau claimed unless level 0 is one.
+TEST(AnalysisStats, BlockingOfAShortSeriesStaysAtLevelZero) {
+  const std::vector<double> x{1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0};
+  const BlockingEstimate b = blocking_standard_error(x);
+  EXPECT_EQ(b.level, 0);
+  EXPECT_FALSE(b.plateau);  // a ramp: lag-1 autocorrelation 0.7
+  EXPECT_NEAR(b.stderr_mean, standard_deviation(x) / std::sqrt(10.0), 1e-15);
+}
+
+// Coverage of the blocking intervals on 500 AR(1) series (ρ = 0.8, n = 2000; binomial s.e.
+// 1 %). Blocking stops at 16–32 taps per block here, where the AR(1) formula above gives a
+// variance bias of -7 to -14 %, so coverage is a little below 95 %: band [0.88, 0.98].
+TEST(AnalysisStats, BlockingIntervalsCoverAr1Series) {
+  std::mt19937_64 rng(123);
+  const int trials = 500;
+  int mean_hits = 0, std_hits = 0;
+  for (int t = 0; t < trials; ++t) {
+    const auto x = ar1_sample(2000, 0.8, rng);
+    const SeriesStatistics s = series_statistics(x);
+    mean_hits += (s.mean_ci95_blocking.lo <= 0.0 && 0.0 <= s.mean_ci95_blocking.hi) ? 1 : 0;
+    std_hits += (s.std_ci95_blocking.lo <= 1.0 && 1.0 <= s.std_ci95_blocking.hi) ? 1 : 0;
+  }
+  const double c_mean = mean_hits / static_cast<double>(trials);
+  const double c_std = std_hits / static_cast<double>(trials);
+  std::printf("blocking coverage: mean %.3f, std %.3f\n", c_mean, c_std);
+  EXPECT_GT(c_mean, 0.88);
+  EXPECT_LT(c_mean, 0.98);
+  EXPECT_GT(c_std, 0.88);
+  EXPECT_LT(c_std, 0.98);
 }
 
 TEST(AnalysisStats, TapsNeededReachTheTargetAndNoFewerWould) {
