@@ -18,6 +18,7 @@ struct AnalyzeArgs {
   std::vector<std::string> series;
   std::vector<std::string> protocols;
   std::string reference;
+  std::vector<std::string> references;
   double grain_area = 0.0;
   double test_area = 0.0;
   double rlp = 0.81;
@@ -71,6 +72,7 @@ int run(const AnalyzeArgs& a, bool has_grain_area, bool has_test_area) {
   using namespace edwards::analysis;
   AnalyzeOptions o;
   o.reference = a.reference;
+  o.references = a.references;
   if (has_grain_area) o.grain_area = a.grain_area;
   if (has_test_area) o.test_area = a.test_area;
   o.limits = {a.rlp, a.rcp};
@@ -84,7 +86,7 @@ int run(const AnalyzeArgs& a, bool has_grain_area, bool has_test_area) {
   const auto method = parse_method(a.method);
   if (!method) {
     std::cerr << "edwards analyze: --method: unknown method '" << a.method
-              << "' (kde or logistic)\n";
+              << "' (kde, logistic or logistic-pairwise)\n";
     return 2;
   }
   o.method = *method;
@@ -162,7 +164,13 @@ void add_analyze_command(CLI::App& app) {
   cmd->add_option("--rlp", args->rlp, "phi_rlp of the ideal-quadron model")->capture_default_str();
   cmd->add_option("--rcp", args->rcp, "phi_rcp of the ideal-quadron model")->capture_default_str();
   cmd->add_option("--kernel", args->kernel, "gaussian, epanechnikov or box")->capture_default_str();
-  cmd->add_option("--method", args->method, "kde (overlapping histograms) or logistic")
+  cmd->add_option("--references", args->references,
+                  "NAME,NAME,...: further references; reports how far beta relative to each "
+                  "differs from a constant shift of beta relative to --reference")
+      ->delimiter(',');
+  cmd->add_option("--method", args->method,
+                  "kde (overlapping histograms), logistic (one joint fit of all series) or "
+                  "logistic-pairwise (one fit per series against the reference)")
       ->capture_default_str();
   cmd->add_option("--discard", args->discard, "drop each series' first N taps");
   cmd->add_flag("--curves", args->curves, "add densities and Q curves to the output");

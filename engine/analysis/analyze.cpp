@@ -10,9 +10,11 @@
 
 #include "engine/analysis/block_bootstrap.h"
 #include "engine/analysis/logistic.h"
+#include "engine/analysis/multinomial_logistic.h"
 #include "engine/analysis/normality.h"
 #include "engine/analysis/overlap_histogram.h"
 #include "engine/analysis/protocol_independence.h"
+#include "engine/analysis/reference_consistency.h"
 #include "engine/analysis/stats.h"
 
 namespace edwards::analysis {
@@ -22,7 +24,20 @@ using nlohmann::json;
 std::optional<Method> parse_method(const std::string& name) {
   if (name == "kde") return Method::kKde;
   if (name == "logistic") return Method::kLogistic;
+  if (name == "logistic-pairwise") return Method::kLogisticPairwise;
   return std::nullopt;
+}
+
+std::string method_name(Method method) {
+  switch (method) {
+    case Method::kKde:
+      return "kde";
+    case Method::kLogistic:
+      return "logistic";
+    case Method::kLogisticPairwise:
+      return "logistic-pairwise";
+  }
+  return "";
 }
 
 namespace {
@@ -41,6 +56,7 @@ struct SeriesState {
   const SeriesInput* input = nullptr;
   std::vector<double> phi;  ///< after discarding
   std::vector<double> v;    ///< V = V_g/φ
+  Replicates replicates;    ///< of v, shared by every estimate that uses this series
   SeriesStatistics stats;
   bool ok = false;
   std::optional<OverlapEstimate> overlap;
@@ -118,17 +134,107 @@ json density_json(std::span<const double> phi, Kernel kernel) {
   return {{"phi", numbers(grid)}, {"pdf", numbers(kde.evaluate(grid))}, {"bandwidth", number(h)}};
 }
 
-std::optional<OverlapEstimate> estimate(const SeriesState& s, const SeriesState& ref,
-                                        const AnalyzeOptions& options, std::size_t bootstrap) {
+// One series against one reference with a pairwise estimator (kde or logistic-pairwise).
+std::optional<OverlapEstimate> pairwise(const SeriesState& s, const SeriesState& ref,
+                                        const AnalyzeOptions& options, Method method) {
   OverlapOptions o;
   o.kernel = options.kernel;
   o.points = options.points;
-  o.bootstrap = bootstrap;
-  o.seed = seed_for(options.seed, s.input->name + "\x1f" + ref.input->name);
-  o.block_length_series = bootstrap_block_length(s.v.size(), s.stats.tau_int_mean);
-  o.block_length_reference = bootstrap_block_length(ref.v.size(), ref.stats.tau_int_mean);
-  return options.method == Method::kKde ? kde_overlap(s.v, ref.v, o)
-                                        : logistic_overlap(s.v, ref.v, o);
+  return method == Method::kKde ? kde_overlap(s.v, ref.v, o, s.replicates, ref.replicates)
+                                : logistic_overlap(s.v, ref.v, o, s.replicates, ref.replicates);
+}
+
+// The pairwise estimator that the reference-consistency check uses: for the joint fit the
+// check would be empty (its β_rel differ by a constant for every choice of reference by
+// construction), so it tests the data with the pairwise logistic regressions instead.
+Method pairwise_method(Method method) {
+  return method == Method::kKde ? Method::kKde : Method::kLogisticPairwise;
+}
+
+// β relative to the primary reference P and to `other` (R) for every series that has both;
+// d_i = β_i|P - β_i|R must be one constant, β_R - β_P. Series i = R enters with
+// d_R = β_R|P; P itself is left out (its d would be the same number again: both pairwise
+// estimators are antisymmetric in the pair).
+json reference_consistency_json(const std::vector<SeriesState>& states, std::size_t primary,
+                                const std::string& other, const AnalyzeOptions& options) {
+  const Method method = pairwise_method(options.method);
+  json j = {{"reference", other},
+            {"primary_reference", options.reference},
+            {"method", method_name(method)}};
+  j["skipped"] = json::array();
+  std::size_t r = 0;
+  while (states[r].input->name != other) ++r;
+  if (!states[r].ok) {
+    j["error"] = "the reference '" + other + "' cannot be analysed: " +
+                 states[r].out.value("error", std::string("unknown reason"));
+    return j;
+  }
+  std::vector<std::string> names;
+  std::vector<double> d, beta_rel_other, beta_rel_other_stderr;
+  std::vector<std::vector<double>> d_replicates;
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    const SeriesState& s = states[i];
+    if (i == primary || !s.ok) continue;
+    // The primary-side estimate: the output's own when it is the same estimator.
+    std::optional<OverlapEstimate> own =
+        method == options.method ? s.overlap : pairwise(s, states[primary], options, method);
+    if (!own) {
+      j["skipped"].push_back(
+          {{"name", s.input->name},
+           {"reason", "no overlap with the primary reference '" + options.reference + "'"}});
+      continue;
+    }
+    std::vector<double> rep(own->slope_replicates.size());
+    double di = 0.0, br = 0.0, br_se = 0.0;
+    if (i == r) {
+      di = -own->slope;
+      for (std::size_t b = 0; b < rep.size(); ++b) rep[b] = -own->slope_replicates[b];
+    } else {
+      const auto vs = pairwise(s, states[r], options, method);
+      if (!vs) {
+        j["skipped"].push_back(
+            {{"name", s.input->name}, {"reason", "no overlap with '" + other + "'"}});
+        continue;
+      }
+      di = vs->slope - own->slope;
+      br = -vs->slope;
+      br_se = vs->slope_stderr;
+      rep.resize(std::min(rep.size(), vs->slope_replicates.size()));
+      for (std::size_t b = 0; b < rep.size(); ++b) {
+        rep[b] = vs->slope_replicates[b] - own->slope_replicates[b];
+      }
+    }
+    names.push_back(s.input->name);
+    d.push_back(di);
+    beta_rel_other.push_back(br);
+    beta_rel_other_stderr.push_back(br_se);
+    d_replicates.push_back(std::move(rep));
+  }
+  std::string error;
+  const auto t = constant_offset_test(d, d_replicates, &error);
+  if (!t) {
+    j["error"] = "reference '" + other + "': " + error;
+    return j;
+  }
+  j["offset"] = number(t->offset);
+  j["offset_stderr"] = number(t->offset_stderr);
+  j["rms_deviation_sigma"] = number(t->rms_deviation_sigma);
+  j["max_deviation_sigma"] = number(t->max_deviation_sigma);
+  j["max_deviation_series"] = names[t->max_deviation_index];
+  j["chi2"] = number(t->chi2);
+  j["dof"] = t->dof;
+  j["p_value"] = number(t->p_value);
+  j["consistent_at_5pct"] = t->p_value ? json(*t->p_value >= 0.05) : json(nullptr);
+  j["replicates"] = t->replicates;
+  j["series"] = json::array();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    j["series"].push_back({{"name", names[k]},
+                           {"beta_rel", number(beta_rel_other[k])},
+                           {"beta_rel_stderr", number(beta_rel_other_stderr[k])},
+                           {"difference", number(d[k])},
+                           {"deviation_sigma", number(t->deviation_sigma[k])}});
+  }
+  return j;
 }
 
 void validate(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options) {
@@ -140,6 +246,19 @@ void validate(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& opti
   }
   if (!names.count(options.reference)) {
     throw std::invalid_argument("--reference: no series is named '" + options.reference + "'");
+  }
+  std::set<std::string> further;
+  for (const auto& r : options.references) {
+    if (!names.count(r)) {
+      throw std::invalid_argument("--references: no series is named '" + r + "'");
+    }
+    if (r == options.reference) {
+      throw std::invalid_argument("--references: '" + r +
+                                  "' is the primary --reference; give the others");
+    }
+    if (!further.insert(r).second) {
+      throw std::invalid_argument("--references: '" + r + "' is given twice");
+    }
   }
   if (options.grain_area.has_value() == options.test_area.has_value()) {
     throw std::invalid_argument("give exactly one of --grain-area and --test-area");
@@ -161,12 +280,13 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
   AnalyzeResult result;
   json& out = result.json;
   out["reference"] = options.reference;
-  out["method"] = options.method == Method::kKde ? "kde" : "logistic";
+  out["method"] = method_name(options.method);
   out["kernel"] = kernel_name(options.kernel);
   out["discarded"] = options.discard;
   out["bootstrap"] = {{"replicates", options.bootstrap},
                       {"seed", options.seed},
-                      {"block_length_rule", "max(ceil(n^(1/3)), ceil(2 tau_int))"}};
+                      {"block_length_rule", "max(ceil(n^(1/3)), ceil(2 tau_int))"},
+                      {"shared", true}};
   out["phi_rlp"] = options.limits.phi_rlp;
   out["phi_rcp"] = options.limits.phi_rcp;
   out["warnings"] = json::array();
@@ -232,6 +352,48 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
     s.v.resize(s.phi.size());
     std::transform(s.phi.begin(), s.phi.end(), s.v.begin(),
                    [grain_area](double p) { return grain_area / p; });
+    // One set of replicates per series, seeded by its name: the same whatever the order
+    // of --series, and shared by all its pairs and the joint fit.
+    s.replicates = draw_replicates(s.v, bootstrap_block_length(s.v.size(), s.stats.tau_int_mean),
+                                   options.bootstrap, seed_for(options.seed, s.input->name));
+  }
+
+  // The joint fit: the reference and every series that overlaps it by the KDE rule (so
+  // that all methods accept the same series).
+  std::vector<std::optional<OverlapEstimate>> joint(states.size());
+  std::string joint_error;
+  if (options.method == Method::kLogistic) {
+    std::vector<std::size_t> members;
+    std::vector<std::span<const double>> samples;
+    std::vector<const Replicates*> replicates;
+    std::vector<Range> ranges;
+    std::size_t joint_reference = 0;
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      if (!states[i].ok) continue;
+      Range range;
+      if (i != ref_index) {
+        const auto p = kde_overlap_point(states[i].v, ref.v, options.kernel, options.points);
+        if (!p) continue;
+        range = p->range;
+      } else {
+        joint_reference = members.size();
+      }
+      members.push_back(i);
+      samples.emplace_back(states[i].v);
+      replicates.push_back(&states[i].replicates);
+      ranges.push_back(range);
+    }
+    if (members.size() >= 2) {
+      auto fit = multinomial_overlap(samples, joint_reference, replicates);
+      if (fit) {
+        for (std::size_t k = 0; k < members.size(); ++k) {
+          (*fit)[k].v_range = ranges[k];
+          joint[members[k]] = std::move((*fit)[k]);
+        }
+      } else {
+        joint_error = " (the joint logistic fit has no estimate: some series are separable)";
+      }
+    }
   }
 
   std::vector<QuadronPoint> points;
@@ -251,7 +413,8 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
       s.out["ln_z_rel"] = 0.0;
       s.out["ln_z_rel_stderr"] = 0.0;
     } else {
-      s.overlap = estimate(s, ref, options, options.bootstrap);
+      s.overlap = options.method == Method::kLogistic ? joint[i]
+                                                      : pairwise(s, ref, options, options.method);
       if (!s.overlap) {
         s.out["overlap"] = nullptr;
         s.out["beta_rel"] = nullptr;
@@ -260,7 +423,8 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
                          ") does not overlap the reference '" + options.reference +
                          "': fewer than " + std::to_string(kMinTapsInOverlap) +
                          " taps of either lie where both densities exceed 5 % of their maxima"
-                         " (or the samples are separable)";
+                         " (or the samples are separable)" +
+                         joint_error;
         continue;
       }
       s.out["overlap"] = overlap_json(*s.overlap);
@@ -326,6 +490,14 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
   }
   if (!by_protocol.empty()) {
     out["protocol_independence"] = protocol_independence_json(by_protocol, options.limits);
+  }
+
+  if (!options.references.empty()) {
+    out["reference_consistency"] = json::array();
+    for (const auto& name : options.references) {
+      out["reference_consistency"].push_back(
+          reference_consistency_json(states, ref_index, name, options));
+    }
   }
 
   out["series"] = json::array();

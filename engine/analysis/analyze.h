@@ -19,8 +19,12 @@ namespace edwards::analysis {
 /// needs thousands).
 inline constexpr std::size_t kMinTaps = 50;
 
-enum class Method { kKde, kLogistic };
+/// kKde: overlapping histograms; kLogistic: the joint multinomial logistic fit over all
+/// series; kLogisticPairwise: one logistic regression per series against the reference.
+enum class Method { kKde, kLogistic, kLogisticPairwise };
+/// "kde", "logistic" or "logistic-pairwise".
 std::optional<Method> parse_method(const std::string& name);
+std::string method_name(Method method);
 
 struct SeriesInput {
   std::string name;
@@ -32,7 +36,10 @@ struct SeriesInput {
 };
 
 struct AnalyzeOptions {
-  std::string reference;
+  std::string reference;  ///< defines beta_rel, ln_z_rel and (with test_area) V_g
+  /// Further references for the check that β relative to each differs from β relative to
+  /// `reference` only by a constant ("reference_consistency").
+  std::vector<std::string> references;
   std::optional<double> grain_area;  ///< V_g in m²
   std::optional<double> test_area;   ///< A_t in m²: V_g = A_t × φ̄ of the reference
   PackingLimits limits;
@@ -53,7 +60,8 @@ struct AnalyzeResult {
 };
 
 /// Runs the analysis. Throws std::invalid_argument for inconsistent options (unknown
-/// reference name, both or neither of grain_area/test_area, duplicate names).
+/// reference name, both or neither of grain_area/test_area, duplicate names, a further
+/// reference that is unknown or the primary one).
 AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options);
 
 }  // namespace edwards::analysis

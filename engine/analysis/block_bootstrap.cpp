@@ -28,6 +28,15 @@ std::vector<double> block_resample(std::span<const double> x, std::size_t block_
   return out;
 }
 
+Replicates draw_replicates(std::span<const double> x, std::size_t block_length, std::size_t count,
+                           std::uint64_t seed) {
+  BootstrapRng rng(seed);
+  Replicates out;
+  out.reserve(count);
+  for (std::size_t b = 0; b < count; ++b) out.push_back(block_resample(x, block_length, rng));
+  return out;
+}
+
 std::uint64_t seed_for(std::uint64_t base_seed, std::string_view name) {
   std::uint64_t h = 14695981039346656037ULL ^ base_seed;
   for (const char c : name) {

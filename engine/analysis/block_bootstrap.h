@@ -26,6 +26,15 @@ using BootstrapRng = std::mt19937_64;
 std::vector<double> block_resample(std::span<const double> x, std::size_t block_length,
                                    BootstrapRng& rng);
 
+/// Bootstrap replicates of one series, each a block_resample of it.
+using Replicates = std::vector<std::vector<double>>;
+
+/// `count` replicates drawn from their own generator seeded with `seed`. Drawn once per
+/// series and shared by every estimate that uses the series (all pairs, the joint fit), so
+/// that estimates sharing a series get a bootstrap covariance, not just variances.
+Replicates draw_replicates(std::span<const double> x, std::size_t block_length, std::size_t count,
+                           std::uint64_t seed);
+
 /// A 64-bit seed from a base seed and a name (FNV-1a), so that a series' replicates do
 /// not depend on the order in which series are given.
 std::uint64_t seed_for(std::uint64_t base_seed, std::string_view name);

@@ -1,7 +1,9 @@
 #include "engine/analysis/logistic.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -59,6 +61,15 @@ std::optional<LogisticFit> logistic_q_line(std::span<const double> series_v,
 std::optional<OverlapEstimate> logistic_overlap(std::span<const double> series_v,
                                                 std::span<const double> reference_v,
                                                 const OverlapOptions& options) {
+  const auto [s, r] = draw_pair_replicates(series_v, reference_v, options);
+  return logistic_overlap(series_v, reference_v, options, s, r);
+}
+
+std::optional<OverlapEstimate> logistic_overlap(std::span<const double> series_v,
+                                                std::span<const double> reference_v,
+                                                const OverlapOptions& options,
+                                                const Replicates& series_replicates,
+                                                const Replicates& reference_replicates) {
   const auto kde = kde_overlap_point(series_v, reference_v, options.kernel, options.points);
   if (!kde) return std::nullopt;
   const auto fit = logistic_q_line(series_v, reference_v);
@@ -70,25 +81,24 @@ std::optional<OverlapEstimate> logistic_overlap(std::span<const double> series_v
   e.slope_stderr_fisher = fit->slope_stderr;
   e.v_range = kde->range;
   e.points = series_v.size() + reference_v.size();
-  BootstrapRng rng(options.seed);
-  std::vector<double> slopes, intercepts;
-  for (std::size_t b = 0; b < options.bootstrap; ++b) {
-    const std::vector<double> s = block_resample(series_v, options.block_length_series, rng);
-    const std::vector<double> r = block_resample(reference_v, options.block_length_reference, rng);
-    const auto rep = logistic_q_line(s, r);
+  const std::size_t count = std::min(series_replicates.size(), reference_replicates.size());
+  e.slope_replicates.assign(count, std::numeric_limits<double>::quiet_NaN());
+  e.intercept_replicates = e.slope_replicates;
+  for (std::size_t b = 0; b < count; ++b) {
+    const auto rep = logistic_q_line(series_replicates[b], reference_replicates[b]);
     if (!rep) {
       ++e.bootstrap_failed;
       continue;
     }
-    slopes.push_back(rep->slope);
-    intercepts.push_back(rep->intercept);
+    e.slope_replicates[b] = rep->slope;
+    e.intercept_replicates[b] = rep->intercept;
   }
-  e.bootstrap_replicates = slopes.size();
-  e.slope_stderr = replicate_std(slopes);
-  e.intercept_stderr = replicate_std(intercepts);
+  e.bootstrap_replicates = count - e.bootstrap_failed;
+  e.slope_stderr = replicate_std(e.slope_replicates);
+  e.intercept_stderr = replicate_std(e.intercept_replicates);
   if (e.bootstrap_failed > 0) {
     std::ostringstream msg;
-    msg << "bootstrap: " << e.bootstrap_failed << " of " << options.bootstrap
+    msg << "bootstrap: " << e.bootstrap_failed << " of " << count
         << " replicates were separable and were skipped";
     e.warnings.push_back(msg.str());
   }

@@ -32,4 +32,11 @@ std::optional<OverlapEstimate> logistic_overlap(std::span<const double> series_v
                                                 std::span<const double> reference_v,
                                                 const OverlapOptions& options);
 
+/// The same with given replicates (replicate b of each paired).
+std::optional<OverlapEstimate> logistic_overlap(std::span<const double> series_v,
+                                                std::span<const double> reference_v,
+                                                const OverlapOptions& options,
+                                                const Replicates& series_replicates,
+                                                const Replicates& reference_replicates);
+
 }  // namespace edwards::analysis

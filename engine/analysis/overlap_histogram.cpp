@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "engine/analysis/block_bootstrap.h"
@@ -99,9 +100,30 @@ std::optional<KdeOverlapPoint> kde_overlap_point(std::span<const double> series_
   return p;
 }
 
+std::pair<Replicates, Replicates> draw_pair_replicates(std::span<const double> series_v,
+                                                       std::span<const double> reference_v,
+                                                       const OverlapOptions& options) {
+  BootstrapRng rng(options.seed);
+  std::pair<Replicates, Replicates> out;
+  for (std::size_t b = 0; b < options.bootstrap; ++b) {
+    out.first.push_back(block_resample(series_v, options.block_length_series, rng));
+    out.second.push_back(block_resample(reference_v, options.block_length_reference, rng));
+  }
+  return out;
+}
+
 std::optional<OverlapEstimate> kde_overlap(std::span<const double> series_v,
                                            std::span<const double> reference_v,
                                            const OverlapOptions& options) {
+  const auto [s, r] = draw_pair_replicates(series_v, reference_v, options);
+  return kde_overlap(series_v, reference_v, options, s, r);
+}
+
+std::optional<OverlapEstimate> kde_overlap(std::span<const double> series_v,
+                                           std::span<const double> reference_v,
+                                           const OverlapOptions& options,
+                                           const Replicates& series_replicates,
+                                           const Replicates& reference_replicates) {
   const auto point = kde_overlap_point(series_v, reference_v, options.kernel, options.points);
   if (!point) return std::nullopt;
   OverlapEstimate e;
@@ -113,23 +135,25 @@ std::optional<OverlapEstimate> kde_overlap(std::span<const double> series_v,
   e.points = options.points;
   e.curvature = point->fit.curvature;
 
-  BootstrapRng rng(options.seed);
-  std::vector<double> slopes, intercepts, curvatures;
-  for (std::size_t b = 0; b < options.bootstrap; ++b) {
-    const std::vector<double> s = block_resample(series_v, options.block_length_series, rng);
-    const std::vector<double> r = block_resample(reference_v, options.block_length_reference, rng);
-    const auto rep = kde_overlap_point(s, r, options.kernel, options.points);
+  const std::size_t count = std::min(series_replicates.size(), reference_replicates.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  e.slope_replicates.assign(count, nan);
+  e.intercept_replicates.assign(count, nan);
+  std::vector<double> curvatures;
+  for (std::size_t b = 0; b < count; ++b) {
+    const auto rep = kde_overlap_point(series_replicates[b], reference_replicates[b],
+                                       options.kernel, options.points);
     if (!rep) {
       ++e.bootstrap_failed;
       continue;
     }
-    slopes.push_back(rep->fit.slope);
-    intercepts.push_back(rep->fit.intercept);
+    e.slope_replicates[b] = rep->fit.slope;
+    e.intercept_replicates[b] = rep->fit.intercept;
     curvatures.push_back(rep->fit.curvature);
   }
-  e.bootstrap_replicates = slopes.size();
-  e.slope_stderr = replicate_std(slopes);
-  e.intercept_stderr = replicate_std(intercepts);
+  e.bootstrap_replicates = curvatures.size();
+  e.slope_stderr = replicate_std(e.slope_replicates);
+  e.intercept_stderr = replicate_std(e.intercept_replicates);
   e.curvature_stderr = replicate_std(curvatures);
   if (std::isfinite(*e.curvature_stderr) && *e.curvature_stderr > 0.0) {
     const double z = *e.curvature / *e.curvature_stderr;
@@ -143,7 +167,7 @@ std::optional<OverlapEstimate> kde_overlap(std::span<const double> series_v,
   }
   if (e.bootstrap_failed > 0) {
     std::ostringstream msg;
-    msg << "bootstrap: " << e.bootstrap_failed << " of " << options.bootstrap
+    msg << "bootstrap: " << e.bootstrap_failed << " of " << count
         << " replicates had no overlap and were skipped";
     e.warnings.push_back(msg.str());
   }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/analysis/block_bootstrap.h"
 #include "engine/analysis/kde.h"
 
 namespace edwards::analysis {
@@ -71,6 +72,8 @@ struct OverlapEstimate {
   std::size_t bootstrap_replicates = 0;       ///< replicates that produced a fit
   std::size_t bootstrap_failed = 0;           ///< replicates without overlap (skipped)
   std::optional<double> slope_stderr_fisher;  ///< logistic only: inverse Fisher information
+  std::vector<double> slope_replicates;       ///< per bootstrap replicate, NaN where none
+  std::vector<double> intercept_replicates;   ///< per bootstrap replicate, NaN where none
   std::vector<std::string> warnings;
 };
 
@@ -98,9 +101,24 @@ std::optional<KdeOverlapPoint> kde_overlap_point(std::span<const double> series_
 
 /// The point estimate and its block-bootstrap standard errors; nullopt without overlap.
 /// Warns ("q_curved") when the curvature differs from 0 by more than curvature_z_warn
-/// bootstrap standard errors.
+/// bootstrap standard errors. Draws options.bootstrap replicates of each series from one
+/// generator seeded with options.seed.
 std::optional<OverlapEstimate> kde_overlap(std::span<const double> series_v,
                                            std::span<const double> reference_v,
                                            const OverlapOptions& options);
+
+/// The same with given replicates (replicate b of the series is paired with replicate b
+/// of the reference; options.bootstrap and the seed are not used).
+std::optional<OverlapEstimate> kde_overlap(std::span<const double> series_v,
+                                           std::span<const double> reference_v,
+                                           const OverlapOptions& options,
+                                           const Replicates& series_replicates,
+                                           const Replicates& reference_replicates);
+
+/// Replicates of both series drawn alternately from one generator seeded with
+/// options.seed (the pairwise estimators' own bootstrap).
+std::pair<Replicates, Replicates> draw_pair_replicates(std::span<const double> series_v,
+                                                       std::span<const double> reference_v,
+                                                       const OverlapOptions& options);
 
 }  // namespace edwards::analysis

@@ -37,6 +37,20 @@ if grep -qiE 'nan|infinity' <(grep -v '"path"' "$out" | grep -v '"error"'); then
   fail "non-finite number printed"
 fi
 
+# Several references and the joint logistic fit.
+"$BIN" analyze --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --series b="$TMP/b.csv" \
+  --reference ref --references a,b --grain-area 0.131 --method logistic --bootstrap 20 --json \
+  > "$TMP/refs.json" 2>/dev/null || fail "--references"
+for key in '"reference_consistency"' '"offset"' '"offset_stderr"' '"rms_deviation_sigma"' \
+  '"max_deviation_sigma"' '"chi2"' '"p_value"' '"consistent_at_5pct"' '"skipped"' \
+  '"method": "logistic-pairwise"' '"method": "logistic"' '"phi_mean_ci95_blocking"' \
+  '"phi_std_ci95_blocking"' '"blocking"'; do
+  grep -q "$key" "$TMP/refs.json" || fail "missing $key with --references"
+done
+"$BIN" analyze --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref \
+  --grain-area 0.131 --method logistic-pairwise --bootstrap 10 --json > /dev/null 2>&1 \
+  || fail "--method logistic-pairwise"
+
 # Same seed, same output.
 "$BIN" analyze --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref \
   --grain-area 0.131 --bootstrap 20 --json > "$TMP/o1.json" 2>/dev/null
@@ -54,6 +68,9 @@ expect_fail --series ref="$TMP/ref.csv" --reference ref --json
 expect_fail --series ref="$TMP/ref.csv" --reference ref --grain-area 0.1 --test-area 0.16 --json
 expect_fail --series ref="$TMP/ref.csv" --reference other --grain-area 0.1 --json
 grep -q "no series is named 'other'" "$TMP/e" || fail "reference message"
+expect_fail --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref --references x \
+  --grain-area 0.1 --json
+grep -q "no series is named 'x'" "$TMP/e" || fail "references message"
 expect_fail --series ref="$TMP/nophi.csv" --reference ref --grain-area 0.1 --json
 "$BIN" analyze --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref \
   --test-area 0.16 --method logistic --bootstrap 10 > "$TMP/text" 2>/dev/null \

@@ -93,6 +93,7 @@ TEST(AnalysisAnalyze, OutputHasTheInterfaceKeysAndNoNonFiniteNumbers) {
   AnalyzeOptions o = options_for(Method::kKde);
   o.curves = true;
   o.discard = 10;
+  o.bootstrap = 10;  // only the keys are checked here
   const AnalyzeResult r = analyze(ladder(), o);
   const auto& j = r.json;
   for (const char* key : {"reference", "grain_area", "series", "ideal_quadron"}) {
