@@ -447,6 +447,13 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
     q.beta_rel_stderr = i == ref_index ? 0.0 : s.overlap->slope_stderr;
     q.inverse_phi = 1.0 / s.stats.mean;
     q.inverse_phi_stderr = sem / (s.stats.mean * s.stats.mean);
+    // The same replicates as β_rel's: 1/φ̄ of replicate b, φ = V_g/V.
+    for (std::size_t b = 0; b < s.replicates.size(); ++b) {
+      double sum = 0.0;
+      for (const double v : s.replicates[b]) sum += grain_area / v;
+      q.inverse_phi_replicates.push_back(static_cast<double>(s.replicates[b].size()) / sum);
+      q.beta_rel_replicates.push_back(i == ref_index ? 0.0 : -s.overlap->slope_replicates[b]);
+    }
     points.push_back(q);
     point_series.push_back(i);
   }
@@ -454,17 +461,19 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
   std::string quadron_error;
   const auto fit = fit_ideal_quadron(points, options.limits, &quadron_error);
   if (fit) {
-    out["ideal_quadron"] = {{"nz_over_vg", number(fit->nz_over_vg)},
-                            {"nz_over_vg_stderr", number(fit->nz_over_vg_stderr)},
-                            {"beta0", number(fit->beta0)},
-                            {"beta0_stderr", number(fit->beta0_stderr)},
-                            {"covariance_nz_beta0", number(fit->covariance_nz_beta0)},
-                            {"phi_rlp", options.limits.phi_rlp},
-                            {"phi_rcp", options.limits.phi_rcp},
-                            {"residual_rms", number(fit->residual_rms)},
-                            {"chi2", number(fit->chi2)},
-                            {"dof", fit->dof},
-                            {"points", fit->points}};
+    out["ideal_quadron"] = {
+        {"nz_over_vg", number(fit->nz_over_vg)},
+        {"nz_over_vg_stderr", number(fit->nz_over_vg_stderr)},
+        {"beta0", number(fit->beta0)},
+        {"beta0_stderr", number(fit->beta0_stderr)},
+        {"covariance_nz_beta0", number(fit->covariance_nz_beta0)},
+        {"phi_rlp", options.limits.phi_rlp},
+        {"phi_rcp", options.limits.phi_rcp},
+        {"residual_rms", number(fit->residual_rms)},
+        {"chi2", number(fit->chi2)},
+        {"dof", fit->dof},
+        {"points", fit->points},
+        {"errors", fit->correlated ? "bootstrap_covariance" : "effective_variances"}};
     for (const std::size_t i : point_series) {
       SeriesState& s = states[i];
       const double beta_rel = i == ref_index ? 0.0 : -s.overlap->slope;

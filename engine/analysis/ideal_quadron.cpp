@@ -37,13 +37,14 @@ double quadron_phi_std(double beta, double nz_over_vg, double grain_area,
 
 namespace {
 
-// Residuals (1/φ̄_i - model)/σ_i in scaled parameters p = (a/a_scale, β0/b_scale).
+// Whitened residuals W (1/φ̄_i - model) in scaled parameters p = (a/a_scale, β0/b_scale);
+// W = diag(1/σ_i) for independent points, L⁻¹ (C = L Lᵀ) for correlated ones.
 struct QuadronResiduals : Eigen::DenseFunctor<double> {
-  QuadronResiduals(const std::vector<QuadronPoint>& pts, const std::vector<double>& sig,
+  QuadronResiduals(const std::vector<QuadronPoint>& pts, const Eigen::MatrixXd& w,
                    const PackingLimits& lim, double a_s, double b_s)
       : Eigen::DenseFunctor<double>(2, static_cast<int>(pts.size())),
         points(pts),
-        sigma(sig),
+        whiten(w),
         limits(lim),
         a_scale(a_s),
         b_scale(b_s) {}
@@ -54,32 +55,84 @@ struct QuadronResiduals : Eigen::DenseFunctor<double> {
       r.setConstant(1e30);
       return 0;
     }
+    Eigen::VectorXd raw(static_cast<Eigen::Index>(points.size()));
     for (std::size_t i = 0; i < points.size(); ++i) {
       const double model = quadron_inverse_phi(points[i].beta_rel + b0, a, limits);
-      r(static_cast<Eigen::Index>(i)) = (points[i].inverse_phi - model) / sigma[i];
+      raw(static_cast<Eigen::Index>(i)) = points[i].inverse_phi - model;
     }
+    r = whiten * raw;
     return 0;
   }
 
   int df(const InputType& p, JacobianType& j) const {
     const double a = p(0) * a_scale, b0 = p(1) * b_scale;
     const double c = limits.inverse_delta_phi();
+    Eigen::MatrixXd raw(static_cast<Eigen::Index>(points.size()), 2);
     for (std::size_t i = 0; i < points.size(); ++i) {
       const double beta = points[i].beta_rel + b0;
       const double x = beta * c / a;
       const double dmodel_dx = -c * langevin_derivative(x);
       const auto k = static_cast<Eigen::Index>(i);
-      j(k, 0) = -dmodel_dx * (-x / a) * a_scale / sigma[i];
-      j(k, 1) = -dmodel_dx * (c / a) * b_scale / sigma[i];
+      raw(k, 0) = -dmodel_dx * (-x / a) * a_scale;
+      raw(k, 1) = -dmodel_dx * (c / a) * b_scale;
     }
+    j = whiten * raw;
     return 0;
   }
 
   const std::vector<QuadronPoint>& points;
-  const std::vector<double>& sigma;
+  const Eigen::MatrixXd& whiten;
   const PackingLimits& limits;
   double a_scale, b_scale;
 };
+
+// Replicates usable by every point (all finite); empty unless every point has as many
+// replicates and at least points + 2 are usable.
+std::vector<std::size_t> usable_replicates(const std::vector<QuadronPoint>& points) {
+  const std::size_t count = points.front().beta_rel_replicates.size();
+  std::vector<std::size_t> out;
+  for (const auto& p : points) {
+    if (p.beta_rel_replicates.size() != count || p.inverse_phi_replicates.size() != count) {
+      return out;
+    }
+  }
+  for (std::size_t b = 0; b < count; ++b) {
+    bool ok = true;
+    for (const auto& p : points) {
+      ok = ok && std::isfinite(p.beta_rel_replicates[b]) &&
+           std::isfinite(p.inverse_phi_replicates[b]);
+    }
+    if (ok) out.push_back(b);
+  }
+  if (out.size() < points.size() + 2) out.clear();
+  return out;
+}
+
+// L⁻¹ for the covariance over the replicates of the residuals at (a, β0); an empty matrix
+// when that covariance is not positive definite.
+Eigen::MatrixXd correlated_whitening(const std::vector<QuadronPoint>& points,
+                                     const std::vector<std::size_t>& usable, double a, double beta0,
+                                     const PackingLimits& limits) {
+  const auto n = static_cast<Eigen::Index>(points.size());
+  Eigen::MatrixXd r(static_cast<Eigen::Index>(usable.size()), n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const QuadronPoint& p = points[static_cast<std::size_t>(i)];
+    for (std::size_t k = 0; k < usable.size(); ++k) {
+      const std::size_t b = usable[k];
+      r(static_cast<Eigen::Index>(k), i) =
+          p.inverse_phi_replicates[b] -
+          quadron_inverse_phi(p.beta_rel_replicates[b] + beta0, a, limits);
+    }
+  }
+  const Eigen::MatrixXd centred = r.rowwise() - r.colwise().mean();
+  const Eigen::MatrixXd cov =
+      centred.transpose() * centred / static_cast<double>(usable.size() - 1);
+  const Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  if (llt.info() != Eigen::Success) return {};
+  const Eigen::MatrixXd l_inv = llt.matrixL().solve(Eigen::MatrixXd::Identity(n, n));
+  if (!l_inv.allFinite()) return {};
+  return l_inv;
+}
 
 // Effective standard deviation of each point at parameters (a, β0); all 1 (an unweighted
 // fit, `weighted` false) when any point lacks an error.
@@ -137,9 +190,21 @@ std::optional<QuadronFit> fit_ideal_quadron(const std::vector<QuadronPoint>& poi
   Eigen::MatrixXd jtj(2, 2);
   std::vector<double> sigma;
   bool weighted = false;
+  const std::vector<std::size_t> usable = usable_replicates(points);
+  bool correlated = !usable.empty();
+  Eigen::MatrixXd whiten;
   for (int pass = 0; pass < 5; ++pass) {
     sigma = effective_sigma(points, a, beta0, limits, &weighted);
-    QuadronResiduals functor(points, sigma, limits, a_scale, b_scale);
+    if (correlated) {
+      whiten = correlated_whitening(points, usable, a, beta0, limits);
+      correlated = whiten.size() > 0;
+    }
+    if (!correlated) {
+      whiten = Eigen::VectorXd::Map(sigma.data(), static_cast<Eigen::Index>(n))
+                   .cwiseInverse()
+                   .asDiagonal();
+    }
+    QuadronResiduals functor(points, whiten, limits, a_scale, b_scale);
     Eigen::LevenbergMarquardt<QuadronResiduals> lm(functor);
     lm.setXtol(1e-12);
     lm.setFtol(1e-14);
@@ -160,13 +225,17 @@ std::optional<QuadronFit> fit_ideal_quadron(const std::vector<QuadronPoint>& poi
   fit.beta0 = beta0;
   fit.points = static_cast<int>(n);
   fit.dof = static_cast<int>(n) - 2;
+  fit.correlated = correlated;
+  weighted = weighted || correlated;
   double ss = 0.0;
+  Eigen::VectorXd raw(static_cast<Eigen::Index>(n));
   for (std::size_t i = 0; i < n; ++i) {
     const double r =
         points[i].inverse_phi - quadron_inverse_phi(points[i].beta_rel + beta0, a, limits);
     ss += r * r;
-    fit.chi2 += (r / sigma[i]) * (r / sigma[i]);
+    raw(static_cast<Eigen::Index>(i)) = r;
   }
+  fit.chi2 = (whiten * raw).squaredNorm();
   fit.residual_rms = std::sqrt(ss / static_cast<double>(n));
   Eigen::Matrix2d cov = jtj.inverse();
   if (fit.dof > 0) cov *= weighted ? std::max(1.0, fit.chi2 / fit.dof) : fit.chi2 / fit.dof;

@@ -40,6 +40,10 @@ struct QuadronPoint {
   double beta_rel_stderr = 0.0;
   double inverse_phi = 0.0;
   double inverse_phi_stderr = 0.0;
+  /// Optional bootstrap replicates of both (replicate b shared by all points, so that
+  /// their covariance across points is kept); NaN where a replicate has no value.
+  std::vector<double> beta_rel_replicates;
+  std::vector<double> inverse_phi_replicates;
 };
 
 struct QuadronFit {
@@ -52,6 +56,9 @@ struct QuadronFit {
   double chi2 = 0.0;                 ///< with the effective variances below
   int dof = 0;                       ///< points - 2
   int points = 0;
+  /// true when the residuals were weighted with their bootstrap covariance (generalised
+  /// least squares), false for independent effective variances.
+  bool correlated = false;
 };
 
 /// Weighted least squares with Eigen's Levenberg–Marquardt solver. Each point's weight is
@@ -60,7 +67,14 @@ struct QuadronFit {
 /// trial N z̄/V_g the model is linear in β after inverting L, so a straight-line fit of
 /// L⁻¹((1/φ_rlp - 1/φ̄)Δ_φ) against β_rel gives both parameters. The covariance is the
 /// inverse of JᵀJ, scaled by χ²/dof when that exceeds 1 (always, for an unweighted fit,
-/// which is used when any point has a zero error). nullopt (with `error` set) when
+/// which is used when any point has a zero error).
+/// When every point has replicates (at least points + 2 usable ones), the fit is
+/// generalised least squares instead: in each pass the covariance C of the residuals
+/// 1/φ̄_i − model(β_rel,i + β0) is taken over the replicates at the current parameters and
+/// the residuals are whitened with its Cholesky factor. That keeps what the points share
+/// (every β_rel shares the reference's sample; a series' own fluctuation moves β_rel and
+/// 1/φ̄ together, nearly along the curve), which independent variances overstate.
+/// nullopt (with `error` set) when
 /// fewer than two points or the data do not fall inside the model's range.
 std::optional<QuadronFit> fit_ideal_quadron(const std::vector<QuadronPoint>& points,
                                             const PackingLimits& limits, std::string* error);

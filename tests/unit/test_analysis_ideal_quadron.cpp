@@ -1,10 +1,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
+#include "engine/analysis/block_bootstrap.h"
 #include "engine/analysis/ideal_quadron.h"
+#include "engine/analysis/logistic.h"
 #include "engine/analysis/quadron_ensemble.h"
+#include "engine/analysis/stats.h"
 
 namespace edwards::analysis {
 namespace {
@@ -36,7 +41,7 @@ TEST(AnalysisIdealQuadron, FitRecoversParametersFromExactPoints) {
   const double a = 556.51, beta0 = 5000.0;
   std::vector<QuadronPoint> pts;
   for (const double br : {-2000.0, -1000.0, 0.0, 1500.0, 4000.0}) {
-    pts.push_back({br, 0.0, quadron_inverse_phi(br + beta0, a, kLimits), 0.0});
+    pts.push_back({br, 0.0, quadron_inverse_phi(br + beta0, a, kLimits), 0.0, {}, {}});
   }
   std::string error;
   const auto fit = fit_ideal_quadron(pts, kLimits, &error);
@@ -48,12 +53,91 @@ TEST(AnalysisIdealQuadron, FitRecoversParametersFromExactPoints) {
 
 TEST(AnalysisIdealQuadron, RejectsTooFewOrInconsistentPoints) {
   std::string error;
-  EXPECT_FALSE(fit_ideal_quadron({{0.0, 0.0, 1.22, 1e-4}}, kLimits, &error).has_value());
+  EXPECT_FALSE(fit_ideal_quadron({{0.0, 0.0, 1.22, 1e-4, {}, {}}}, kLimits, &error).has_value());
   EXPECT_NE(error.find("two"), std::string::npos);
   // 1/φ̄ growing with β: denser packings at lower β, impossible in the model.
   EXPECT_FALSE(
-      fit_ideal_quadron({{0.0, 0.0, 1.220, 1e-5}, {1000.0, 10.0, 1.225, 1e-5}}, kLimits, &error)
+      fit_ideal_quadron({{0.0, 0.0, 1.220, 1e-5, {}, {}}, {1000.0, 10.0, 1.225, 1e-5, {}, {}}},
+                        kLimits, &error)
           .has_value());
+}
+
+// The fit's parameter errors against their spread over 30 independent known-answer ladders
+// (β = 3500, 5000 (reference), 6500, 8000 m⁻², 1000 exact taps each, pairwise logistic
+// β_rel, 40 shared bootstrap replicates). With the bootstrap covariance of the residuals
+// the mean reported error must match the observed spread: the spread of 30 values has a
+// relative error of 1/sqrt(58) ≈ 13 %, so the band is [0.7, 1.45]. The fit with
+// independent effective variances is printed for comparison (docs/analysis.md).
+TEST(AnalysisIdealQuadron, CorrelatedFitErrorsMatchTheirSpreadOverRepeatedSamples) {
+  const QuadronEnsemble e = QuadronEnsemble::from_packing_limits(73, 0.131, 0.81, 0.855);
+  const std::vector<double> betas{3500.0, 5000.0, 6500.0, 8000.0};
+  const std::size_t ref = 1, taps = 1000, replicates = 40;
+  const int trials = 30;
+  std::vector<double> a_c, b_c, sa_c, sb_c, a_i, b_i, sa_i, sb_i;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<std::vector<double>> v(betas.size());
+    std::vector<Replicates> reps(betas.size());
+    for (std::size_t k = 0; k < betas.size(); ++k) {
+      v[k] = e.sample_phi(betas[k], taps, 1000 * static_cast<std::uint64_t>(t) + k);
+      for (double& x : v[k]) x = e.grain_area / x;
+      reps[k] = draw_replicates(v[k], bootstrap_block_length(taps, 0.5), replicates,
+                                seed_for(static_cast<std::uint64_t>(t), std::to_string(k)));
+    }
+    std::vector<QuadronPoint> correlated, independent;
+    for (std::size_t k = 0; k < betas.size(); ++k) {
+      QuadronPoint q;
+      std::vector<double> phi(v[k].size());
+      for (std::size_t i = 0; i < phi.size(); ++i) phi[i] = e.grain_area / v[k][i];
+      const double m = mean(phi);
+      q.inverse_phi = 1.0 / m;
+      q.inverse_phi_stderr =
+          standard_deviation(phi) / std::sqrt(static_cast<double>(taps)) / (m * m);
+      std::optional<OverlapEstimate> est;
+      if (k != ref) {
+        est = logistic_overlap(v[k], v[ref], OverlapOptions{}, reps[k], reps[ref]);
+        ASSERT_TRUE(est);
+        q.beta_rel = -est->slope;
+        q.beta_rel_stderr = est->slope_stderr;
+      }
+      independent.push_back(q);
+      for (std::size_t b = 0; b < replicates; ++b) {
+        double sum = 0.0;
+        for (const double x : reps[k][b]) sum += e.grain_area / x;
+        q.inverse_phi_replicates.push_back(static_cast<double>(taps) / sum);
+        q.beta_rel_replicates.push_back(est ? -est->slope_replicates[b] : 0.0);
+      }
+      correlated.push_back(q);
+    }
+    std::string error;
+    const auto c = fit_ideal_quadron(correlated, kLimits, &error);
+    const auto i = fit_ideal_quadron(independent, kLimits, &error);
+    ASSERT_TRUE(c && i) << error;
+    EXPECT_TRUE(c->correlated);
+    EXPECT_FALSE(i->correlated);
+    a_c.push_back(c->nz_over_vg);
+    b_c.push_back(c->beta0);
+    sa_c.push_back(c->nz_over_vg_stderr);
+    sb_c.push_back(c->beta0_stderr);
+    a_i.push_back(i->nz_over_vg);
+    b_i.push_back(i->beta0);
+    sa_i.push_back(i->nz_over_vg_stderr);
+    sb_i.push_back(i->beta0_stderr);
+  }
+  const double ratio_a = mean(sa_c) / standard_deviation(a_c);
+  const double ratio_b = mean(sb_c) / standard_deviation(b_c);
+  std::printf(
+      "quadron fit, error/spread: bootstrap covariance nz %.2f beta0 %.2f (spread %.1f, "
+      "%.0f; mean %.1f, %.0f) | independent nz %.2f beta0 %.2f (spread %.1f, %.0f)\n",
+      ratio_a, ratio_b, standard_deviation(a_c), standard_deviation(b_c), mean(a_c), mean(b_c),
+      mean(sa_i) / standard_deviation(a_i), mean(sb_i) / standard_deviation(b_i),
+      standard_deviation(a_i), standard_deviation(b_i));
+  EXPECT_GT(ratio_a, 0.7);
+  EXPECT_LT(ratio_a, 1.45);
+  EXPECT_GT(ratio_b, 0.7);
+  EXPECT_LT(ratio_b, 1.45);
+  // And the estimates are unbiased within their spread/sqrt(30) (×3).
+  EXPECT_NEAR(mean(a_c), 73 / 0.131, 3.0 * standard_deviation(a_c) / std::sqrt(30.0));
+  EXPECT_NEAR(mean(b_c), 5000.0, 3.0 * standard_deviation(b_c) / std::sqrt(30.0));
 }
 
 }  // namespace

@@ -19,7 +19,7 @@ std::vector<QuadronPoint> curve_points(double a, std::vector<double> beta_rel, i
   for (const double br : beta_rel) {
     const double se = 6e-5;
     sign = -sign;
-    pts.push_back({br, 40.0, quadron_inverse_phi(br + 5000.0, a, kLimits) + sign * se, se});
+    pts.push_back({br, 40.0, quadron_inverse_phi(br + 5000.0, a, kLimits) + sign * se, se, {}, {}});
   }
   return pts;
 }
