@@ -59,6 +59,19 @@ void print_text(const nlohmann::json& j) {
     if (s.contains("error")) std::printf("  error: %s", s["error"].get<std::string>().c_str());
     std::printf("\n");
   }
+  for (const auto& c : j.value("reference_consistency", nlohmann::json::array())) {
+    if (c.contains("error")) {
+      std::printf("reference %s: %s\n", c["reference"].get<std::string>().c_str(),
+                  c["error"].get<std::string>().c_str());
+      continue;
+    }
+    std::printf(
+        "reference %s: offset %s +- %s, chi2 %s / %s dof, p %s, max deviation %s sigma (%s)\n",
+        c["reference"].get<std::string>().c_str(), c["offset"].dump().c_str(),
+        c["offset_stderr"].dump().c_str(), c["chi2"].dump().c_str(), c["dof"].dump().c_str(),
+        c["p_value"].dump().c_str(), c["max_deviation_sigma"].dump().c_str(),
+        c["max_deviation_series"].get<std::string>().c_str());
+  }
   if (!j["ideal_quadron"].is_null()) {
     std::printf("ideal quadron: nz_over_vg %s +- %s, beta0 %s +- %s\n",
                 j["ideal_quadron"]["nz_over_vg"].dump().c_str(),

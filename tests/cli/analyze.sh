@@ -76,4 +76,8 @@ expect_fail --series ref="$TMP/nophi.csv" --reference ref --grain-area 0.1 --jso
   --test-area 0.16 --method logistic --bootstrap 10 > "$TMP/text" 2>/dev/null \
   || fail "text output"
 grep -q "ideal quadron" "$TMP/text" || fail "text output has no quadron line"
+"$BIN" analyze --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --series b="$TMP/b.csv" \
+  --reference ref --references b --grain-area 0.131 --bootstrap 20 > "$TMP/text2" 2>/dev/null \
+  || fail "text output with --references"
+grep -q "^reference b: offset" "$TMP/text2" || fail "text output has no reference line"
 echo "ok"

@@ -152,8 +152,13 @@ TEST(AnalysisReferences, ANonCanonicalSeriesIsFlaggedAndNonOverlappingOnesSkippe
   for (double& p : phi) p = wide(rng);
   in.push_back(series("wide", phi));
   in.push_back(series("far", kEnsemble.sample_phi(200000, 500, 9)));
-  for (const Method m : {Method::kKde, Method::kLogisticPairwise}) {
+  for (const Method m : {Method::kKde, Method::kLogistic}) {
     const auto r = analyze(in, options_for(m));
+    // The primary estimate leaves the far series out too (the joint fit takes only the
+    // series that overlap the reference), with its own statistics kept.
+    EXPECT_TRUE(find(r.json, "far")["beta_rel"].is_null());
+    EXPECT_TRUE(find(r.json, "far")["phi_mean"].is_number());
+    EXPECT_TRUE(find(r.json, "wide")["beta_rel"].is_number());
     const auto& c = r.json["reference_consistency"][0];
     ASSERT_FALSE(c.contains("error")) << c["error"];
     EXPECT_FALSE(c["consistent_at_5pct"].get<bool>()) << c.dump();
