@@ -61,7 +61,8 @@ Objective evaluate(const std::vector<std::vector<double>>& u, const std::vector<
 }  // namespace
 
 std::optional<MultinomialFit> multinomial_q_lines(
-    const std::vector<std::span<const double>>& samples, std::size_t reference) {
+    const std::vector<std::span<const double>>& samples, std::size_t reference,
+    const MultinomialFit* start) {
   const std::size_t k_count = samples.size();
   if (k_count < 2 || reference >= k_count) return std::nullopt;
   double sum = 0.0, sum2 = 0.0, total = 0.0;
@@ -87,8 +88,13 @@ std::optional<MultinomialFit> multinomial_q_lines(
   const double n_ref = static_cast<double>(samples[reference].size());
   Eigen::VectorXd theta = Eigen::VectorXd::Zero(2 * next);
   for (std::size_t k = 0; k < k_count; ++k) {
-    if (k != reference) {
-      theta(2 * column[k]) = std::log(static_cast<double>(samples[k].size()) / n_ref);
+    if (k == reference) continue;
+    const double log_ratio = std::log(static_cast<double>(samples[k].size()) / n_ref);
+    theta(2 * column[k]) = log_ratio;
+    if (start && start->slope.size() == k_count) {
+      // η = a + b u with u = (V - mean)/sd equals intercept + ln(n_k/n_r) + slope V.
+      theta(2 * column[k]) = start->intercept[k] + log_ratio + start->slope[k] * mean_v;
+      theta(2 * column[k] + 1) = start->slope[k] * sd;
     }
   }
   Objective o = evaluate(u, column, theta, true);
@@ -159,7 +165,7 @@ std::optional<std::vector<OverlapEstimate>> multinomial_overlap(
   std::vector<std::span<const double>> rep(samples.size());
   for (std::size_t b = 0; b < count; ++b) {
     for (std::size_t k = 0; k < samples.size(); ++k) rep[k] = (*replicates[k])[b];
-    const auto r = multinomial_q_lines(rep, reference);
+    const auto r = multinomial_q_lines(rep, reference, &*fit);
     if (!r) {
       ++failed;
       continue;

@@ -26,9 +26,12 @@ struct MultinomialFit {
 
 /// Maximum likelihood by Newton's method (Eigen, step halving when the likelihood does not
 /// grow) on standardised V. nullopt for fewer than two samples, a sample of fewer than two
-/// taps, or (near) separation, where the estimate does not exist.
+/// taps, or (near) separation, where the estimate does not exist. `start`, when given, is
+/// where Newton begins (the bootstrap starts each replicate at the point estimate, which
+/// saves most iterations); otherwise a_k = ln(n_k/n_r), b_k = 0.
 std::optional<MultinomialFit> multinomial_q_lines(
-    const std::vector<std::span<const double>>& samples, std::size_t reference);
+    const std::vector<std::span<const double>>& samples, std::size_t reference,
+    const MultinomialFit* start = nullptr);
 
 /// The fit with bootstrap errors: replicate b refits replicates[k][b] of every series k
 /// (the shared replicates of analyze, so the errors include the covariance between
