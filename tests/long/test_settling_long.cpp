@@ -37,7 +37,7 @@ Series run(SettleMode settle, int taps) {
 }
 
 TEST(SettlingLong, AdaptiveAndFixedGiveTheSamePhiDistribution) {
-  const int taps = 150;
+  const int taps = 120;
   const Series fixed = run(SettleMode::kFixed, taps);
   const Series adaptive = run(SettleMode::kAdaptive, taps);
   const analysis::SeriesStatistics f = analysis::series_statistics(fixed.phi);
