@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "storage/segregation_json.h"
+
 namespace edwards {
 namespace {
 
@@ -73,18 +75,6 @@ std::int64_t pragma_int(sqlite::Database& db, const char* pragma) {
 void remove_run_files(const std::string& path) {
   std::error_code ec;
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix, ec);
-}
-
-nlohmann::json segregation_json(const SegregationProfile& p) {
-  return {{"heights", p.heights}, {"small_below", p.small_below}, {"large_below", p.large_below}};
-}
-
-SegregationProfile segregation_from_json(const nlohmann::json& j) {
-  SegregationProfile p;
-  j.at("heights").get_to(p.heights);
-  j.at("small_below").get_to(p.small_below);
-  j.at("large_below").get_to(p.large_below);
-  return p;
 }
 
 RunStatus status_from_text(const std::string& text, const std::string& path) {
@@ -288,7 +278,7 @@ void RunFile::on_tap(const TapRecord& tap) {
     for (int k = 0; k < 4; ++k) s.bind_null(7 + k);
   }
   if (tap.segregation) {
-    s.bind_text(11, segregation_json(*tap.segregation).dump());
+    s.bind_text(11, segregation_to_json(*tap.segregation).dump());
   } else {
     s.bind_null(11);
   }

@@ -29,3 +29,16 @@ foreach(script ${EDWARDS_CLI_TESTS})
   add_test(NAME cli.${name} COMMAND bash ${script} ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.${name} PROPERTIES LABELS cli)
 endforeach()
+
+# Integration tests: the real edwardsd (build/bin) on free loopback ports, driven over gRPC.
+file(GLOB EDWARDS_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cpp)
+add_executable(edwards_integration_tests ${EDWARDS_INTEGRATION_TESTS})
+target_link_libraries(edwards_integration_tests PRIVATE edwards_server edwards_proto edwards_storage
+                      GTest::gtest_main edwards_warnings)
+target_compile_definitions(edwards_integration_tests PRIVATE
+                           EDWARDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           EDWARDS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+# The tests start the binaries: build them first.
+add_dependencies(edwards_integration_tests edwardsd edwards)
+gtest_discover_tests(edwards_integration_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES LABELS integration TIMEOUT 120)

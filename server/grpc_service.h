@@ -1,0 +1,70 @@
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <mutex>
+
+#include "edwards/v1/edwards.grpc.pb.h"
+#include "server/auth.h"
+#include "server/job_queue.h"
+#include "server/store.h"
+#include "server/worker_pool.h"
+
+namespace edwards::server {
+
+struct Limits {
+  int max_grains = 20000;  // larger scenes: RESOURCE_EXHAUSTED
+  std::size_t max_scene_bytes = 4 << 20;
+  int max_page_size = 1000;         // ListJobs
+  int max_taps_page_size = 100000;  // ListTaps with an explicit page_size
+};
+
+// What the services share: the store, the queue and workers, the token check, and whether
+// the server is stopping (streams end then).
+struct ServiceContext {
+  Store& store;
+  JobQueue& queue;
+  WorkerPool& workers;
+  const TokenAuth& auth;
+  Limits limits;
+  const std::atomic<bool>& stopping;
+};
+
+// edwards.v1.Jobs. Errors: INVALID_ARGUMENT names the field (in the message and in the
+// trailing metadata key "field"), NOT_FOUND, FAILED_PRECONDITION, RESOURCE_EXHAUSTED,
+// UNAUTHENTICATED.
+class JobsService final : public edwards::v1::Jobs::Service {
+ public:
+  explicit JobsService(ServiceContext context) : c_(context) {}
+
+  grpc::Status SubmitJob(grpc::ServerContext* context, const v1::SubmitJobRequest* request,
+                         v1::Job* response) override;
+  grpc::Status GetJob(grpc::ServerContext* context, const v1::GetJobRequest* request,
+                      v1::Job* response) override;
+  grpc::Status ListJobs(grpc::ServerContext* context, const v1::ListJobsRequest* request,
+                        v1::ListJobsResponse* response) override;
+  grpc::Status CancelJob(grpc::ServerContext* context, const v1::CancelJobRequest* request,
+                         v1::Job* response) override;
+  grpc::Status WatchJob(grpc::ServerContext* context, const v1::WatchJobRequest* request,
+                        grpc::ServerWriter<v1::JobProgress>* writer) override;
+
+ private:
+  ServiceContext c_;
+  std::mutex submit_mutex_;  // the queue-full check and the insert are one step
+};
+
+// edwards.v1.Results: the stored taps and the analysis computed from them.
+class ResultsService final : public edwards::v1::Results::Service {
+ public:
+  explicit ResultsService(ServiceContext context) : c_(context) {}
+
+  grpc::Status ListTaps(grpc::ServerContext* context, const v1::ListTapsRequest* request,
+                        v1::ListTapsResponse* response) override;
+  grpc::Status GetAnalysis(grpc::ServerContext* context, const v1::GetAnalysisRequest* request,
+                           v1::Analysis* response) override;
+
+ private:
+  ServiceContext c_;
+};
+
+}  // namespace edwards::server

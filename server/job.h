@@ -1,0 +1,51 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace edwards::server {
+
+// The life of a job: QUEUED -> RUNNING -> SUCCEEDED | FAILED | CANCELLED. A RUNNING job whose
+// server stops (SIGTERM, kill -9) goes back to QUEUED and resumes from its last checkpoint.
+enum class JobState { kQueued, kRunning, kSucceeded, kFailed, kCancelled };
+
+// "QUEUED", "RUNNING", ...: the names of the API's enum, also stored in the database.
+std::string_view to_string(JobState state);
+std::optional<JobState> job_state_from_string(std::string_view name);
+inline bool is_terminal(JobState s) {
+  return s == JobState::kSucceeded || s == JobState::kFailed || s == JobState::kCancelled;
+}
+
+// Statistics of the phi series stored so far (textbook 95 % intervals; 0 below two taps).
+struct JobSummary {
+  std::int32_t n = 0;
+  double mean = 0.0;
+  double std = 0.0;
+  double mean_lo = 0.0, mean_hi = 0.0;
+  double std_lo = 0.0, std_hi = 0.0;
+  double last_phi = 0.0;
+};
+
+// One row of the jobs table with its summary. Times in milliseconds since the Unix epoch,
+// 0 when not reached.
+struct JobRecord {
+  std::int64_t id = 0;
+  std::string name;  // the scene's name
+  JobState state = JobState::kQueued;
+  std::string scene_json;
+  std::string request_id;  // empty: none
+  std::int32_t priority = 0;
+  std::map<std::string, std::string> labels;
+  std::int64_t created_ms = 0;
+  std::int64_t started_ms = 0;
+  std::int64_t finished_ms = 0;
+  std::string error_message;
+  std::int32_t taps_total = 0;
+  std::int32_t taps_done = 0;
+  JobSummary summary;
+};
+
+}  // namespace edwards::server

@@ -1,0 +1,21 @@
+#include "server/log.h"
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+
+namespace edwards::server {
+
+void log_line(const std::string& message) {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof(stamp), "%Y-%m-%dT%H:%M:%S", &tm);
+  std::fprintf(stderr, "edwardsd: %s.%03dZ %s\n", stamp, static_cast<int>(ms), message.c_str());
+}
+
+}  // namespace edwards::server

@@ -1,0 +1,465 @@
+#include "server/store.h"
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "engine/analysis/stats.h"
+#include "storage/segregation_json.h"
+
+namespace edwards::server {
+namespace {
+
+// WAL: readers (RPCs) never block the writer, and a killed server leaves a consistent file.
+// synchronous = FULL: each tap's commit is fsync'ed; at one commit per tap it costs nothing.
+constexpr const char* kConnectionPragmas =
+    "PRAGMA journal_mode = WAL;"
+    "PRAGMA synchronous = FULL;"
+    "PRAGMA foreign_keys = ON;";
+constexpr int kBusyTimeoutMs = 10000;
+
+constexpr const char* kSchemaV1 = R"sql(
+CREATE TABLE jobs (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL,
+  state TEXT NOT NULL
+    CHECK (state IN ('QUEUED', 'RUNNING', 'SUCCEEDED', 'FAILED', 'CANCELLED')),
+  scene_json TEXT NOT NULL,
+  request_id TEXT UNIQUE,
+  priority INTEGER NOT NULL DEFAULT 0,
+  labels TEXT NOT NULL DEFAULT '{}',
+  created_ms INTEGER NOT NULL,
+  started_ms INTEGER,
+  finished_ms INTEGER,
+  error_message TEXT NOT NULL DEFAULT '',
+  taps_total INTEGER NOT NULL,
+  taps_done INTEGER NOT NULL DEFAULT 0
+);
+CREATE INDEX jobs_by_state ON jobs (state, priority DESC, id);
+CREATE TABLE taps (
+  job_id INTEGER NOT NULL REFERENCES jobs (id),
+  tap INTEGER NOT NULL,
+  phi REAL,
+  phi_left REAL,
+  phi_right REAL,
+  kinetic_energy REAL,
+  at_rest INTEGER NOT NULL CHECK (at_rest IN (0, 1)),
+  sxx REAL,
+  sxy REAL,
+  syx REAL,
+  syy REAL,
+  segregation TEXT,
+  time REAL NOT NULL,
+  steps INTEGER NOT NULL,
+  relaxation_time REAL NOT NULL,
+  PRIMARY KEY (job_id, tap)
+) WITHOUT ROWID;
+CREATE TABLE checkpoints (
+  job_id INTEGER NOT NULL REFERENCES jobs (id),
+  tap INTEGER NOT NULL,
+  blob BLOB NOT NULL,
+  created_ms INTEGER NOT NULL,
+  PRIMARY KEY (job_id, tap)
+);
+CREATE TABLE job_summaries (
+  job_id INTEGER PRIMARY KEY REFERENCES jobs (id),
+  n INTEGER NOT NULL,
+  mean REAL,
+  std REAL,
+  mean_lo REAL,
+  mean_hi REAL,
+  std_lo REAL,
+  std_hi REAL,
+  last_phi REAL
+);
+)sql";
+
+constexpr const char* kJobColumns =
+    "j.id, j.name, j.state, j.scene_json, j.request_id, j.priority, j.labels, j.created_ms, "
+    "j.started_ms, j.finished_ms, j.error_message, j.taps_total, j.taps_done, s.n, s.mean, "
+    "s.std, s.mean_lo, s.mean_hi, s.std_lo, s.std_hi, s.last_phi";
+constexpr const char* kJobFrom = " FROM jobs j LEFT JOIN job_summaries s ON s.job_id = j.id";
+
+constexpr const char* kTapColumns =
+    "tap, phi, phi_left, phi_right, kinetic_energy, at_rest, sxx, sxy, syx, syy, segregation, "
+    "time, steps, relaxation_time";
+
+std::int64_t now_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::int64_t pragma_int(sqlite::Database& db, const char* pragma) {
+  sqlite::Statement s = db.prepare(std::string("PRAGMA ") + pragma);
+  return s.step() ? s.column_int64(0) : 0;
+}
+
+// Brings the schema from `version` to Store::kSchemaVersion, one step per version, each in
+// the same transaction as its user_version bump.
+void migrate(sqlite::Database& db, const std::string& path) {
+  const std::int64_t application_id = pragma_int(db, "application_id");
+  const std::int64_t version = pragma_int(db, "user_version");
+  if (version == 0 && application_id == 0) {
+    sqlite::Statement tables = db.prepare("SELECT count(*) FROM sqlite_schema");
+    if (tables.step() && tables.column_int64(0) != 0) {
+      throw std::runtime_error(path + " is an SQLite database, but not an edwardsd store");
+    }
+  } else if (application_id != Store::kApplicationId) {
+    throw std::runtime_error(path + " is an SQLite database, but not an edwardsd store");
+  }
+  if (version > Store::kSchemaVersion) {
+    throw std::runtime_error(path + " has schema version " + std::to_string(version) +
+                             ", newer than this edwardsd (" +
+                             std::to_string(Store::kSchemaVersion) + ")");
+  }
+  if (version < 1) {
+    sqlite::Transaction t(db);
+    db.exec("PRAGMA application_id = " + std::to_string(Store::kApplicationId) + ";" + kSchemaV1 +
+            "PRAGMA user_version = 1;");
+    t.commit();
+  }
+  // Later versions: `if (version < 2) { ... PRAGMA user_version = 2; }`.
+}
+
+double column_or_zero(const sqlite::Statement& s, int column) {
+  return s.is_null(column) ? 0.0 : s.column_double(column);
+}
+
+JobRecord read_job(const sqlite::Statement& s) {
+  JobRecord j;
+  j.id = s.column_int64(0);
+  j.name = s.column_text(1);
+  j.state = job_state_from_string(s.column_text(2)).value_or(JobState::kFailed);
+  j.scene_json = s.column_text(3);
+  if (!s.is_null(4)) j.request_id = s.column_text(4);
+  j.priority = static_cast<std::int32_t>(s.column_int64(5));
+  const nlohmann::json labels = nlohmann::json::parse(s.column_text(6), nullptr, false);
+  if (labels.is_object()) {
+    for (const auto& [k, v] : labels.items()) {
+      if (v.is_string()) j.labels[k] = v.get<std::string>();
+    }
+  }
+  j.created_ms = s.column_int64(7);
+  j.started_ms = s.is_null(8) ? 0 : s.column_int64(8);
+  j.finished_ms = s.is_null(9) ? 0 : s.column_int64(9);
+  j.error_message = s.column_text(10);
+  j.taps_total = static_cast<std::int32_t>(s.column_int64(11));
+  j.taps_done = static_cast<std::int32_t>(s.column_int64(12));
+  if (!s.is_null(13)) {
+    j.summary.n = static_cast<std::int32_t>(s.column_int64(13));
+    j.summary.mean = column_or_zero(s, 14);
+    j.summary.std = column_or_zero(s, 15);
+    j.summary.mean_lo = column_or_zero(s, 16);
+    j.summary.mean_hi = column_or_zero(s, 17);
+    j.summary.std_lo = column_or_zero(s, 18);
+    j.summary.std_hi = column_or_zero(s, 19);
+    j.summary.last_phi = column_or_zero(s, 20);
+  }
+  return j;
+}
+
+TapRecord read_tap(const sqlite::Statement& s) {
+  TapRecord r;
+  r.tap = static_cast<std::int32_t>(s.column_int64(0));
+  r.phi = s.column_double(1);
+  r.phi_left = s.column_double(2);
+  r.phi_right = s.column_double(3);
+  r.kinetic_energy = s.column_double(4);
+  r.at_rest = s.column_int64(5) != 0;
+  if (!(s.is_null(6) && s.is_null(7) && s.is_null(8) && s.is_null(9))) {
+    r.stress = std::array<double, 4>{s.column_double(6), s.column_double(7), s.column_double(8),
+                                     s.column_double(9)};
+  }
+  if (!s.is_null(10)) {
+    r.segregation = segregation_from_json(nlohmann::json::parse(s.column_text(10)));
+  }
+  r.time = s.column_double(11);
+  r.steps = static_cast<std::uint64_t>(s.column_int64(12));
+  r.relaxation_time = s.column_double(13);
+  return r;
+}
+
+}  // namespace
+
+Store::Store(const std::string& path)
+    : path_(path), writer_(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) {
+  sqlite3_busy_timeout(writer_.get(), kBusyTimeoutMs);
+  migrate(writer_, path_);
+  writer_.exec(kConnectionPragmas);
+}
+
+sqlite::Database Store::reader() const {
+  sqlite::Database db(path_, SQLITE_OPEN_READONLY);
+  sqlite3_busy_timeout(db.get(), kBusyTimeoutMs);
+  return db;
+}
+
+std::pair<JobRecord, bool> Store::insert_job(const NewJob& job) {
+  std::int64_t id = 0;
+  bool inserted = false;
+  {
+    std::lock_guard lock(write_mutex_);
+    sqlite::Transaction t(writer_);
+    if (!job.request_id.empty()) {
+      sqlite::Statement s = writer_.prepare("SELECT id FROM jobs WHERE request_id = ?1");
+      s.bind_text(1, job.request_id);
+      if (s.step()) id = s.column_int64(0);
+    }
+    if (id == 0) {
+      nlohmann::json labels = nlohmann::json::object();
+      for (const auto& [k, v] : job.labels) labels[k] = v;
+      sqlite::Statement s = writer_.prepare(
+          "INSERT INTO jobs (name, state, scene_json, request_id, priority, labels, created_ms, "
+          "taps_total) VALUES (?1, 'QUEUED', ?2, ?3, ?4, ?5, ?6, ?7)");
+      s.bind_text(1, job.name).bind_text(2, job.scene_json);
+      if (job.request_id.empty()) {
+        s.bind_null(3);
+      } else {
+        s.bind_text(3, job.request_id);
+      }
+      s.bind_int64(4, job.priority)
+          .bind_text(5, labels.dump())
+          .bind_int64(6, now_ms())
+          .bind_int64(7, job.taps_total)
+          .run();
+      id = sqlite3_last_insert_rowid(writer_.get());
+      inserted = true;
+    }
+    t.commit();
+  }
+  return {*this->job(id), inserted};
+}
+
+std::optional<JobRecord> Store::job(std::int64_t id) const {
+  sqlite::Database db = reader();
+  sqlite::Statement s =
+      db.prepare(std::string("SELECT ") + kJobColumns + kJobFrom + " WHERE j.id = ?1");
+  s.bind_int64(1, id);
+  if (!s.step()) return std::nullopt;
+  return read_job(s);
+}
+
+std::vector<JobRecord> Store::list_jobs(const JobFilter& filter, std::int64_t after_id,
+                                        int limit) const {
+  std::string sql = std::string("SELECT ") + kJobColumns + kJobFrom + " WHERE j.id > ?1";
+  if (filter.state) sql += " AND j.state = ?2";
+  // Label keys are checked at submit ([a-z0-9_-]), so the JSON path needs no escaping; the
+  // key is bound as a parameter all the same.
+  if (!filter.label_key.empty()) {
+    sql += filter.label_value ? " AND json_extract(j.labels, '$.\"' || ?3 || '\"') = ?4"
+                              : " AND json_type(j.labels, '$.\"' || ?3 || '\"') IS NOT NULL";
+  }
+  sql += " ORDER BY j.id LIMIT ?5";
+  sqlite::Database db = reader();
+  sqlite::Statement s = db.prepare(sql);
+  s.bind_int64(1, after_id);
+  if (filter.state) s.bind_text(2, to_string(*filter.state));
+  if (!filter.label_key.empty()) {
+    s.bind_text(3, filter.label_key);
+    if (filter.label_value) s.bind_text(4, *filter.label_value);
+  }
+  s.bind_int64(5, limit);
+  std::vector<JobRecord> jobs;
+  while (s.step()) jobs.push_back(read_job(s));
+  return jobs;
+}
+
+std::optional<JobRecord> Store::job_by_request_id(const std::string& request_id) const {
+  sqlite::Database db = reader();
+  sqlite::Statement s =
+      db.prepare(std::string("SELECT ") + kJobColumns + kJobFrom + " WHERE j.request_id = ?1");
+  s.bind_text(1, request_id);
+  if (!s.step()) return std::nullopt;
+  return read_job(s);
+}
+
+std::vector<std::pair<std::int64_t, std::int32_t>> Store::queued_jobs() const {
+  sqlite::Database db = reader();
+  sqlite::Statement s =
+      db.prepare("SELECT id, priority FROM jobs WHERE state = 'QUEUED' ORDER BY priority DESC, id");
+  std::vector<std::pair<std::int64_t, std::int32_t>> jobs;
+  while (s.step()) {
+    jobs.emplace_back(s.column_int64(0), static_cast<std::int32_t>(s.column_int64(1)));
+  }
+  return jobs;
+}
+
+std::vector<std::int64_t> Store::requeue_running() {
+  std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  std::vector<std::int64_t> ids;
+  {
+    sqlite::Statement s = writer_.prepare("SELECT id FROM jobs WHERE state = 'RUNNING'");
+    while (s.step()) ids.push_back(s.column_int64(0));
+  }
+  writer_.exec("UPDATE jobs SET state = 'QUEUED' WHERE state = 'RUNNING'");
+  t.commit();
+  return ids;
+}
+
+void Store::mark_running(std::int64_t id) {
+  std::lock_guard lock(write_mutex_);
+  writer_
+      .prepare(
+          "UPDATE jobs SET state = 'RUNNING', started_ms = coalesce(started_ms, ?2) "
+          "WHERE id = ?1")
+      .bind_int64(1, id)
+      .bind_int64(2, now_ms())
+      .run();
+}
+
+void Store::mark_queued(std::int64_t id) {
+  std::lock_guard lock(write_mutex_);
+  writer_.prepare("UPDATE jobs SET state = 'QUEUED' WHERE id = ?1").bind_int64(1, id).run();
+}
+
+void Store::mark_ended(std::int64_t id, JobState state, const std::string& error_message) {
+  std::lock_guard lock(write_mutex_);
+  writer_.prepare("UPDATE jobs SET state = ?2, finished_ms = ?3, error_message = ?4 WHERE id = ?1")
+      .bind_int64(1, id)
+      .bind_text(2, to_string(state))
+      .bind_int64(3, now_ms())
+      .bind_text(4, error_message)
+      .run();
+}
+
+void Store::update_summary(std::int64_t id) {
+  std::vector<double> phi;
+  {
+    sqlite::Statement s = writer_.prepare("SELECT phi FROM taps WHERE job_id = ?1 ORDER BY tap");
+    s.bind_int64(1, id);
+    while (s.step()) phi.push_back(s.column_double(0));
+  }
+  JobSummary m;
+  m.n = static_cast<std::int32_t>(phi.size());
+  if (!phi.empty()) {
+    m.mean = analysis::mean(phi);
+    m.mean_lo = m.mean_hi = m.mean;
+    m.last_phi = phi.back();
+  }
+  if (phi.size() >= 2) {
+    m.std = analysis::standard_deviation(phi);
+    const double n = static_cast<double>(phi.size());
+    const analysis::Interval mean_ci = analysis::mean_ci95(m.mean, m.std, n);
+    const analysis::Interval std_ci = analysis::std_ci95(m.std, n);
+    m.mean_lo = mean_ci.lo;
+    m.mean_hi = mean_ci.hi;
+    m.std_lo = std_ci.lo;
+    m.std_hi = std_ci.hi;
+  }
+  writer_
+      .prepare(
+          "INSERT OR REPLACE INTO job_summaries (job_id, n, mean, std, mean_lo, mean_hi, "
+          "std_lo, std_hi, last_phi) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)")
+      .bind_int64(1, id)
+      .bind_int64(2, m.n)
+      .bind_double(3, m.mean)
+      .bind_double(4, m.std)
+      .bind_double(5, m.mean_lo)
+      .bind_double(6, m.mean_hi)
+      .bind_double(7, m.std_lo)
+      .bind_double(8, m.std_hi)
+      .bind_double(9, m.last_phi)
+      .run();
+  writer_.prepare("UPDATE jobs SET taps_done = ?2 WHERE id = ?1")
+      .bind_int64(1, id)
+      .bind_int64(2, m.n)
+      .run();
+}
+
+void Store::append_tap(std::int64_t id, const TapRecord& tap) {
+  std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  sqlite::Statement s = writer_.prepare(std::string("INSERT INTO taps (job_id, ") + kTapColumns +
+                                        ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
+                                        "?11, ?12, ?13, ?14, ?15)");
+  s.bind_int64(1, id)
+      .bind_int64(2, tap.tap)
+      .bind_double(3, tap.phi)
+      .bind_double(4, tap.phi_left)
+      .bind_double(5, tap.phi_right)
+      .bind_double(6, tap.kinetic_energy)
+      .bind_int64(7, tap.at_rest ? 1 : 0);
+  for (int k = 0; k < 4; ++k) {
+    if (tap.stress) {
+      s.bind_double(8 + k, (*tap.stress)[static_cast<std::size_t>(k)]);
+    } else {
+      s.bind_null(8 + k);
+    }
+  }
+  if (tap.segregation) {
+    s.bind_text(12, segregation_to_json(*tap.segregation).dump());
+  } else {
+    s.bind_null(12);
+  }
+  s.bind_double(13, tap.time)
+      .bind_int64(14, static_cast<std::int64_t>(tap.steps))
+      .bind_double(15, tap.relaxation_time)
+      .run();
+  update_summary(id);
+  t.commit();
+}
+
+void Store::save_checkpoint(std::int64_t id, std::int32_t tap, const std::string& blob) {
+  std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  writer_
+      .prepare(
+          "INSERT OR REPLACE INTO checkpoints (job_id, tap, blob, created_ms) "
+          "VALUES (?1, ?2, ?3, ?4)")
+      .bind_int64(1, id)
+      .bind_int64(2, tap)
+      .bind_blob(3, blob)
+      .bind_int64(4, now_ms())
+      .run();
+  writer_
+      .prepare(
+          "DELETE FROM checkpoints WHERE job_id = ?1 AND tap NOT IN (SELECT tap FROM "
+          "checkpoints WHERE job_id = ?1 ORDER BY tap DESC LIMIT ?2)")
+      .bind_int64(1, id)
+      .bind_int64(2, kCheckpointsKept)
+      .run();
+  t.commit();
+}
+
+std::vector<std::pair<std::int32_t, std::string>> Store::checkpoints(std::int64_t id) const {
+  sqlite::Database db = reader();
+  sqlite::Statement s =
+      db.prepare("SELECT tap, blob FROM checkpoints WHERE job_id = ?1 ORDER BY tap DESC");
+  s.bind_int64(1, id);
+  std::vector<std::pair<std::int32_t, std::string>> result;
+  while (s.step()) {
+    result.emplace_back(static_cast<std::int32_t>(s.column_int64(0)), s.column_blob(1));
+  }
+  return result;
+}
+
+void Store::truncate_taps_after(std::int64_t id, std::int32_t tap) {
+  std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  writer_.prepare("DELETE FROM taps WHERE job_id = ?1 AND tap > ?2")
+      .bind_int64(1, id)
+      .bind_int64(2, tap)
+      .run();
+  writer_.prepare("DELETE FROM checkpoints WHERE job_id = ?1 AND tap > ?2")
+      .bind_int64(1, id)
+      .bind_int64(2, tap)
+      .run();
+  update_summary(id);
+  t.commit();
+}
+
+std::vector<TapRecord> Store::taps(std::int64_t id, std::int32_t after_tap, int limit) const {
+  sqlite::Database db = reader();
+  sqlite::Statement s = db.prepare(std::string("SELECT ") + kTapColumns +
+                                   " FROM taps WHERE job_id = ?1 AND tap > ?2 ORDER BY tap "
+                                   "LIMIT ?3");
+  s.bind_int64(1, id).bind_int64(2, after_tap).bind_int64(3, limit > 0 ? limit : -1);
+  std::vector<TapRecord> taps;
+  while (s.step()) taps.push_back(read_tap(s));
+  return taps;
+}
+
+}  // namespace edwards::server

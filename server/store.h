@@ -1,0 +1,98 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/experiment/tap_record.h"
+#include "server/job.h"
+#include "storage/sqlite.h"
+
+namespace edwards::server {
+
+struct NewJob {
+  std::string name;
+  std::string scene_json;
+  std::string request_id;  // empty: none
+  std::int32_t priority = 0;
+  std::map<std::string, std::string> labels;
+  std::int32_t taps_total = 0;
+};
+
+struct JobFilter {
+  std::optional<JobState> state;
+  std::string label_key;                   // empty: any labels
+  std::optional<std::string> label_value;  // absent: the key alone must be present
+};
+
+// The server's SQLite database, the one source of truth for jobs, taps, checkpoints and
+// per-job summaries. WAL with a busy timeout; schema versioned by PRAGMA user_version and
+// brought up to date by migrate() on open. One writer path: every write goes through the one
+// writer connection under `write_mutex_`; reads open their own read-only connection, which WAL
+// lets run beside the writer. Thread-safe.
+//
+// Schema (user_version 1):
+//   jobs(id INTEGER PRIMARY KEY, name, state, scene_json, request_id UNIQUE (NULL: none),
+//        priority, labels JSON object, created_ms, started_ms, finished_ms, error_message,
+//        taps_total, taps_done)
+//   taps(job_id, tap, phi, phi_left, phi_right, kinetic_energy, at_rest, sxx, sxy, syx, syy,
+//        segregation JSON, time, steps, relaxation_time; PRIMARY KEY (job_id, tap))
+//   checkpoints(job_id, tap, blob, created_ms; PRIMARY KEY (job_id, tap)): the newest 2
+//   job_summaries(job_id PRIMARY KEY, n, mean, std, mean_lo, mean_hi, std_lo, std_hi, last_phi)
+class Store {
+ public:
+  static constexpr int kSchemaVersion = 1;
+  // 'EDWS': an edwardsd database (a run file is 'EDWD').
+  static constexpr std::int32_t kApplicationId = 0x45445753;
+  static constexpr int kCheckpointsKept = 2;
+
+  // Opens or creates the database and migrates it to kSchemaVersion. Refuses a foreign
+  // SQLite file and one written by a newer schema.
+  explicit Store(const std::string& path);
+
+  const std::string& path() const { return path_; }
+
+  // Inserts a QUEUED job. With a request_id that is already stored, inserts nothing and
+  // returns that job; `.second` says whether the job is new.
+  std::pair<JobRecord, bool> insert_job(const NewJob& job);
+  std::optional<JobRecord> job(std::int64_t id) const;
+  // Jobs with id > after_id in id order (submission order), at most `limit`.
+  std::vector<JobRecord> list_jobs(const JobFilter& filter, std::int64_t after_id, int limit) const;
+  std::optional<JobRecord> job_by_request_id(const std::string& request_id) const;
+  // Queued jobs as (id, priority), in the order a worker should take them.
+  std::vector<std::pair<std::int64_t, std::int32_t>> queued_jobs() const;
+
+  // Start of the server: jobs left RUNNING by a killed or stopped server become QUEUED.
+  // Returns their ids.
+  std::vector<std::int64_t> requeue_running();
+  void mark_running(std::int64_t id);  // started_ms is kept from the first start
+  void mark_queued(std::int64_t id);
+  void mark_ended(std::int64_t id, JobState state, const std::string& error_message = "");
+
+  // Inserts the tap, updates taps_done and the summary, in one transaction.
+  void append_tap(std::int64_t id, const TapRecord& tap);
+  // Stores a checkpoint and keeps only the newest kCheckpointsKept of the job.
+  void save_checkpoint(std::int64_t id, std::int32_t tap, const std::string& blob);
+  // The job's checkpoints, newest first: (tap, blob).
+  std::vector<std::pair<std::int32_t, std::string>> checkpoints(std::int64_t id) const;
+  // Deletes the taps and checkpoints after `tap` (a job resumed from the checkpoint of `tap`
+  // measures them again) and recomputes taps_done and the summary.
+  void truncate_taps_after(std::int64_t id, std::int32_t tap);
+
+  // Taps with number > after_tap, in order; limit <= 0: all.
+  std::vector<TapRecord> taps(std::int64_t id, std::int32_t after_tap, int limit) const;
+
+ private:
+  sqlite::Database reader() const;
+  void update_summary(std::int64_t id);  // caller holds write_mutex_ inside a transaction
+
+  std::string path_;
+  std::mutex write_mutex_;
+  sqlite::Database writer_;
+};
+
+}  // namespace edwards::server

@@ -1,0 +1,163 @@
+#include "server/worker_pool.h"
+
+#include <exception>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "engine/experiment/build_world.h"
+#include "engine/experiment/checkpoint.h"
+#include "engine/experiment/scene.h"
+#include "engine/experiment/tapping.h"
+#include "server/log.h"
+
+namespace edwards::server {
+namespace {
+
+// Commits each tap and checkpoint of one job to the store as the engine reports it.
+class StoreSink : public TapSink {
+ public:
+  StoreSink(Store& store, std::int64_t id) : store_(store), id_(id) {}
+  void on_tap(const TapRecord& tap) override { store_.append_tap(id_, tap); }
+  void on_checkpoint(std::int32_t tap, const std::string& blob) override {
+    store_.save_checkpoint(id_, tap, blob);
+  }
+
+ private:
+  Store& store_;
+  std::int64_t id_;
+};
+
+std::string job_label(std::int64_t id) { return "job " + std::to_string(id); }
+
+}  // namespace
+
+WorkerPool::WorkerPool(Store& store, JobQueue& queue, int workers, const std::atomic<bool>& stop)
+    : store_(store), queue_(queue), stop_(stop) {
+  for (int i = 0; i < workers; ++i) threads_.emplace_back([this] { work(); });
+}
+
+WorkerPool::~WorkerPool() { join(); }
+
+void WorkerPool::join() {
+  for (std::thread& t : threads_) {
+    if (t.joinable()) t.join();
+  }
+}
+
+void WorkerPool::request_cancel(std::int64_t id) {
+  std::lock_guard lock(mutex_);
+  if (const auto it = running_.find(id); it != running_.end()) {
+    it->second->cancel.store(true);
+  } else {
+    cancel_requested_.insert(id);
+  }
+}
+
+std::optional<LiveProgress> WorkerPool::progress(std::int64_t id) const {
+  std::shared_ptr<Running> r;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = running_.find(id);
+    if (it == running_.end()) return std::nullopt;
+    r = it->second;
+  }
+  LiveProgress p;
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - r->start).count();
+  if (wall > 0.0) {
+    p.steps_per_second = static_cast<double>(r->steps.load() - r->start_steps) / wall;
+  }
+  const std::int32_t taps = r->taps_this_run.load();
+  if (taps > 0) {
+    p.estimated_seconds_left = wall / taps * (r->taps_left_at_start - taps);
+  }
+  return p;
+}
+
+void WorkerPool::work() {
+  while (!stop_.load()) {
+    const std::optional<std::int64_t> id = queue_.pop();
+    if (!id) return;
+    run_job(*id);
+  }
+}
+
+void WorkerPool::run_job(std::int64_t id) {
+  auto running = std::make_shared<Running>();
+  {
+    std::lock_guard lock(mutex_);
+    if (cancel_requested_.erase(id) != 0) {
+      store_.mark_ended(id, JobState::kCancelled);
+      log_line(job_label(id) + ": cancelled before it started");
+      return;
+    }
+    running_[id] = running;
+  }
+  try {
+    const std::optional<JobRecord> record = store_.job(id);
+    if (!record) throw std::runtime_error("not in the store");
+    const Scene scene = parse_scene(nlohmann::json::parse(record->scene_json));
+    World world = build_world(scene);
+    TappingRun run(scene, world);
+    // The newest checkpoint that decodes; the one before it if the newest is damaged.
+    for (const auto& [tap, blob] : store_.checkpoints(id)) {
+      try {
+        run.restore(decode_checkpoint(blob));
+        break;
+      } catch (const std::invalid_argument& e) {
+        log_line(job_label(id) + ": checkpoint of tap " + std::to_string(tap) + " unusable (" +
+                 e.what() + "), trying an older one");
+      }
+    }
+    const bool resumed = run.taps_done() > 0 || run.prepared();
+    store_.truncate_taps_after(id, run.taps_done());
+    store_.mark_running(id);
+    running->start = std::chrono::steady_clock::now();
+    running->start_steps = world.step_count();
+    running->steps.store(world.step_count());
+    running->taps_left_at_start = scene.protocol.taps - run.taps_done();
+    log_line(job_label(id) +
+             (resumed ? ": resumed from tap " + std::to_string(run.taps_done()) : ": started") +
+             " (" + std::to_string(scene.protocol.taps) + " taps, " +
+             std::to_string(world.body_count()) + " bodies)");
+
+    StoreSink sink(store_, id);
+    TappingOptions options;
+    options.sinks.push_back(&sink);
+    options.checkpoint_every = scene.checkpoint_every;
+    options.stop = &stop_;
+    options.cancel = &running->cancel;
+    options.on_tap = [&running, &world](const TapRecord&) {
+      running->steps.store(world.step_count());
+      running->taps_this_run.fetch_add(1);
+    };
+    options.on_progress = [&running, &world] { running->steps.store(world.step_count()); };
+    switch (run.run(options)) {
+      case RunOutcome::kFinished:
+        store_.mark_ended(id, JobState::kSucceeded);
+        log_line(job_label(id) + ": finished, " + std::to_string(run.taps_done()) + " taps");
+        break;
+      case RunOutcome::kCancelled:
+        store_.mark_ended(id, JobState::kCancelled);
+        log_line(job_label(id) + ": cancelled after tap " + std::to_string(run.taps_done()));
+        break;
+      case RunOutcome::kStopped:
+        store_.mark_queued(id);
+        log_line(job_label(id) + ": stopped after tap " + std::to_string(run.taps_done()) +
+                 ", checkpointed, queued for the next start");
+        break;
+    }
+  } catch (const std::exception& e) {
+    log_line(job_label(id) + ": failed: " + e.what());
+    try {
+      store_.mark_ended(id, JobState::kFailed, e.what());
+    } catch (const std::exception& e2) {
+      log_line(job_label(id) + ": could not record the failure: " + e2.what());
+    }
+  }
+  std::lock_guard lock(mutex_);
+  running_.erase(id);
+}
+
+}  // namespace edwards::server

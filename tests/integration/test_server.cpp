@@ -1,0 +1,515 @@
+// The real edwardsd over real gRPC on loopback, with a temporary SQLite database.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "engine/experiment/tap_csv.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "server_process.h"
+#include "tests/unit/temp_dir.h"
+
+namespace edwards {
+namespace {
+
+using test_support::ServerProcess;
+using test_support::TempDir;
+
+constexpr int kTaps = 4;
+
+class ServerTest : public ::testing::Test {
+ protected:
+  // One reference run of the small scene for the whole suite: `edwards run`, same scene.
+  static void SetUpTestSuite() {
+    reference_dir_ = new TempDir();
+    reference_ = test_support::reference_phi(test_support::small_scene(kTaps, 1),
+                                             reference_dir_->path().string());
+  }
+  static void TearDownTestSuite() { delete reference_dir_; }
+
+  std::unique_ptr<ServerProcess> start(const std::vector<std::string>& args = {}) {
+    return std::make_unique<ServerProcess>(dir_.file("server.sqlite"), dir_.file("server.log"),
+                                           args);
+  }
+
+  static v1::Job submit_ok(v1::Jobs::Stub& jobs, const std::string& scene,
+                           const std::string& request_id = "") {
+    grpc::ClientContext context;
+    v1::SubmitJobRequest request;
+    request.set_scene_json(scene);
+    request.set_request_id(request_id);
+    v1::Job job;
+    const grpc::Status status = jobs.SubmitJob(&context, request, &job);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    return job;
+  }
+
+  static std::string trailing_field(const grpc::ClientContext& context) {
+    const auto& md = context.GetServerTrailingMetadata();
+    const auto it = md.find("field");
+    return it == md.end() ? "" : std::string(it->second.data(), it->second.size());
+  }
+
+  TempDir dir_;
+  static TempDir* reference_dir_;
+  static std::vector<double> reference_;
+};
+
+TempDir* ServerTest::reference_dir_ = nullptr;
+std::vector<double> ServerTest::reference_;
+
+TEST_F(ServerTest, SubmitWatchAndGetTheTapsOfEdwardsRun) {
+  const auto server = start({"--workers", "2"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+
+  {  // Health checking says SERVING.
+    const auto health = grpc::health::v1::Health::NewStub(channel);
+    grpc::ClientContext context;
+    grpc::health::v1::HealthCheckRequest request;
+    grpc::health::v1::HealthCheckResponse response;
+    ASSERT_TRUE(health->Check(&context, request, &response).ok());
+    EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  }
+
+  const v1::Job job = submit_ok(*jobs, test_support::small_scene(kTaps, 1));
+  EXPECT_EQ(job.name(), "jobs/" + job.id());
+  EXPECT_EQ(job.state(), v1::Job::QUEUED);
+  EXPECT_EQ(job.taps_total(), kTaps);
+  EXPECT_EQ(job.scene_name(), "server-test");
+
+  const test_support::WatchResult watch = test_support::watch_to_end(*jobs, job.name());
+  ASSERT_TRUE(watch.status.ok()) << watch.status.error_message();
+  ASSERT_FALSE(watch.messages.empty());
+  const v1::JobProgress& last = watch.messages.back();
+  EXPECT_EQ(last.state(), v1::Job::SUCCEEDED);
+  EXPECT_EQ(last.taps_done(), kTaps);
+  EXPECT_EQ(last.summary().n(), kTaps);
+  EXPECT_EQ(last.last_phi(), reference_.back());
+  // The taps were seen one by one while the job ran, with the engine's speed.
+  bool saw_running_with_speed = false;
+  for (const auto& m : watch.messages) {
+    if (m.state() == v1::Job::RUNNING && m.steps_per_second() > 0) saw_running_with_speed = true;
+  }
+  EXPECT_TRUE(saw_running_with_speed);
+
+  // Bit-identical to `edwards run` of the same scene.
+  EXPECT_EQ(test_support::stored_phi(channel, job.name()), reference_);
+
+  // The summary is the statistics of the stored series.
+  grpc::ClientContext get_context;
+  v1::GetJobRequest get;
+  get.set_name(job.name());
+  v1::Job done;
+  ASSERT_TRUE(jobs->GetJob(&get_context, get, &done).ok());
+  double mean = 0;
+  for (double p : reference_) mean += p / kTaps;
+  EXPECT_NEAR(done.summary().mean(), mean, 1e-15);
+  EXPECT_GT(done.summary().std(), 0);
+  EXPECT_LT(done.summary().mean_ci95().lo(), mean);
+  EXPECT_GT(done.summary().mean_ci95().hi(), mean);
+  EXPECT_TRUE(done.has_start_time());
+  EXPECT_TRUE(done.has_end_time());
+
+  // Taps in pages of 3: 3, then 1, then no token.
+  const auto results = v1::Results::NewStub(channel);
+  std::vector<int> seen;
+  std::string token;
+  int pages = 0;
+  do {
+    grpc::ClientContext context;
+    v1::ListTapsRequest request;
+    request.set_parent(job.name());
+    request.set_page_size(3);
+    request.set_page_token(token);
+    v1::ListTapsResponse response;
+    ASSERT_TRUE(results->ListTaps(&context, request, &response).ok());
+    for (const auto& t : response.taps()) {
+      seen.push_back(t.tap());
+      EXPECT_TRUE(t.has_stress());
+      EXPECT_TRUE(t.has_segregation());
+    }
+    token = response.next_page_token();
+    ++pages;
+  } while (!token.empty());
+  EXPECT_EQ(pages, 2);
+  EXPECT_EQ(seen, (std::vector<int>{1, 2, 3, 4}));
+  EXPECT_EQ(server->terminate(), 0);
+  EXPECT_NE(server->log().find("job " + job.id() + ": finished"), std::string::npos);
+}
+
+TEST_F(ServerTest, ListJobsPagesAndFilters) {
+  const auto server = start({"--workers", "1"});
+  const auto jobs = v1::Jobs::NewStub(server->channel());
+  const std::string scene = test_support::small_scene(1, 1);
+  std::vector<std::string> names;
+  for (int i = 0; i < 3; ++i) {
+    grpc::ClientContext context;
+    v1::SubmitJobRequest request;
+    request.set_scene_json(scene);
+    (*request.mutable_labels())["sweep"] = i == 1 ? "b" : "a";
+    v1::Job job;
+    ASSERT_TRUE(jobs->SubmitJob(&context, request, &job).ok());
+    names.push_back(job.name());
+  }
+  std::vector<std::string> listed;
+  std::string token;
+  int pages = 0;
+  do {
+    grpc::ClientContext context;
+    v1::ListJobsRequest request;
+    request.set_page_size(2);
+    request.set_page_token(token);
+    v1::ListJobsResponse response;
+    ASSERT_TRUE(jobs->ListJobs(&context, request, &response).ok());
+    for (const auto& j : response.jobs()) listed.push_back(j.name());
+    token = response.next_page_token();
+    ++pages;
+  } while (!token.empty());
+  EXPECT_EQ(pages, 2);
+  EXPECT_EQ(listed, names);
+
+  auto list = [&](const std::string& label, v1::Job::State state) {
+    grpc::ClientContext context;
+    v1::ListJobsRequest request;
+    request.set_label(label);
+    request.set_state(state);
+    v1::ListJobsResponse response;
+    EXPECT_TRUE(jobs->ListJobs(&context, request, &response).ok());
+    std::vector<std::string> out;
+    for (const auto& j : response.jobs()) out.push_back(j.name());
+    return out;
+  };
+  EXPECT_EQ(list("sweep=a", v1::Job::STATE_UNSPECIFIED),
+            (std::vector<std::string>{names[0], names[2]}));
+  EXPECT_EQ(list("sweep=b", v1::Job::STATE_UNSPECIFIED), (std::vector<std::string>{names[1]}));
+  EXPECT_EQ(list("sweep", v1::Job::STATE_UNSPECIFIED).size(), 3u);
+  EXPECT_TRUE(list("other", v1::Job::STATE_UNSPECIFIED).empty());
+  for (const auto& n : names) test_support::watch_to_end(*jobs, n);
+  EXPECT_EQ(list("", v1::Job::SUCCEEDED).size(), 3u);
+  EXPECT_TRUE(list("", v1::Job::QUEUED).empty());
+
+  grpc::ClientContext context;
+  v1::ListJobsRequest bad;
+  bad.set_page_token("garbage");
+  v1::ListJobsResponse response;
+  EXPECT_EQ(jobs->ListJobs(&context, bad, &response).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(trailing_field(context), "page_token");
+}
+
+TEST_F(ServerTest, RetriedSubmitWithTheSameRequestIdReturnsTheSameJob) {
+  const auto server = start({"--workers", "1"});
+  const auto jobs = v1::Jobs::NewStub(server->channel());
+  const std::string scene = test_support::small_scene(1, 1);
+  const v1::Job first = submit_ok(*jobs, scene, "retry-me");
+  const v1::Job second = submit_ok(*jobs, scene, "retry-me");
+  EXPECT_EQ(first.name(), second.name());
+  EXPECT_EQ(second.request_id(), "retry-me");
+  const v1::Job other = submit_ok(*jobs, scene, "another");
+  EXPECT_NE(other.name(), first.name());
+  grpc::ClientContext context;
+  v1::ListJobsResponse response;
+  ASSERT_TRUE(jobs->ListJobs(&context, v1::ListJobsRequest(), &response).ok());
+  EXPECT_EQ(response.jobs_size(), 2);
+}
+
+TEST_F(ServerTest, BadRequestsGetSpecificStatusCodes) {
+  const auto server = start({"--workers", "1", "--max-grains", "20"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  auto submit = [&](const std::string& scene, std::string* field) {
+    grpc::ClientContext context;
+    v1::SubmitJobRequest request;
+    request.set_scene_json(scene);
+    v1::Job job;
+    const grpc::Status status = jobs->SubmitJob(&context, request, &job);
+    *field = trailing_field(context);
+    return status;
+  };
+  nlohmann::json scene = nlohmann::json::parse(test_support::small_scene(kTaps, 1));
+  scene["grains"] = {{{"count", 10}, {"sides", 10}, {"circumradius", 0.009}}};
+  scene["time_step"] = -1e-5;
+  std::string field;
+  grpc::Status status = submit(scene.dump(), &field);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("time_step"), std::string::npos);
+  EXPECT_EQ(field, "time_step");
+
+  // A time step too long for the contacts: refused by build_world, also naming time_step.
+  scene["time_step"] = 1e-2;
+  status = submit(scene.dump(), &field);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(field, "time_step");
+
+  status = submit("{not json", &field);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(field, "scene_json");
+
+  // 30 grains against --max-grains 20.
+  status = submit(test_support::small_scene(kTaps, 1), &field);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(status.error_message().find("--max-grains"), std::string::npos);
+
+  for (const std::string name : {"jobs/999", "999"}) {
+    grpc::ClientContext context;
+    v1::GetJobRequest request;
+    request.set_name(name);
+    v1::Job job;
+    EXPECT_EQ(jobs->GetJob(&context, request, &job).error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  {
+    grpc::ClientContext context;
+    v1::GetJobRequest request;
+    request.set_name("jobs/abc");
+    v1::Job job;
+    EXPECT_EQ(jobs->GetJob(&context, request, &job).error_code(),
+              grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(trailing_field(context), "name");
+  }
+  {
+    grpc::ClientContext context;
+    v1::CancelJobRequest request;
+    request.set_name("jobs/999");
+    v1::Job job;
+    EXPECT_EQ(jobs->CancelJob(&context, request, &job).error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  {
+    const auto results = v1::Results::NewStub(channel);
+    grpc::ClientContext context;
+    v1::ListTapsRequest request;
+    request.set_parent("jobs/999");
+    v1::ListTapsResponse response;
+    EXPECT_EQ(results->ListTaps(&context, request, &response).error_code(),
+              grpc::StatusCode::NOT_FOUND);
+  }
+  {
+    grpc::ClientContext context;
+    v1::WatchJobRequest request;
+    request.set_name("jobs/999");
+    auto reader = jobs->WatchJob(&context, request);
+    v1::JobProgress p;
+    EXPECT_FALSE(reader->Read(&p));
+    EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+}
+
+TEST_F(ServerTest, CancelStopsAtATapBoundaryAndKeepsTheTaps) {
+  const auto server = start({"--workers", "1"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  const v1::Job job = submit_ok(*jobs, test_support::small_scene(500, 10));
+  const v1::Job waiting = submit_ok(*jobs, test_support::small_scene(500, 10));
+  ASSERT_TRUE(test_support::wait_for_taps(*jobs, job.name(), 1, 30));
+
+  auto cancel = [&](const std::string& name) {
+    grpc::ClientContext context;
+    v1::CancelJobRequest request;
+    request.set_name(name);
+    v1::Job out;
+    return jobs->CancelJob(&context, request, &out);
+  };
+  ASSERT_TRUE(cancel(job.name()).ok());
+  ASSERT_TRUE(cancel(waiting.name()).ok());  // still queued: cancelled at once
+  const test_support::WatchResult watch = test_support::watch_to_end(*jobs, job.name());
+  ASSERT_TRUE(watch.status.ok());
+  EXPECT_EQ(watch.messages.back().state(), v1::Job::CANCELLED);
+  const int done = watch.messages.back().taps_done();
+  EXPECT_GE(done, 1);
+  EXPECT_LT(done, 500);
+  const std::vector<double> phi = test_support::stored_phi(channel, job.name());
+  EXPECT_EQ(static_cast<int>(phi.size()), done);
+  // The same taps as an uninterrupted run of the same scene.
+  for (int i = 0; i < std::min(done, kTaps); ++i) EXPECT_EQ(phi[i], reference_[i]);
+
+  EXPECT_EQ(test_support::watch_to_end(*jobs, waiting.name()).messages.back().state(),
+            v1::Job::CANCELLED);
+  EXPECT_TRUE(test_support::stored_phi(channel, waiting.name()).empty());
+  EXPECT_EQ(cancel(job.name()).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(server->log().find("job " + job.id() + ": cancelled after tap"), std::string::npos);
+}
+
+TEST_F(ServerTest, AFullQueueRefusesSubmits) {
+  const auto server = start({"--workers", "1", "--max-queued", "1"});
+  const auto jobs = v1::Jobs::NewStub(server->channel());
+  const std::string scene = test_support::small_scene(500, 10);
+  const v1::Job running = submit_ok(*jobs, scene);
+  ASSERT_TRUE(test_support::wait_for_taps(*jobs, running.name(), 0, 5));
+  // Wait until the worker has taken it, so that the queue is empty.
+  for (int i = 0; i < 500; ++i) {
+    grpc::ClientContext context;
+    v1::GetJobRequest request;
+    request.set_name(running.name());
+    v1::Job j;
+    ASSERT_TRUE(jobs->GetJob(&context, request, &j).ok());
+    if (j.state() == v1::Job::RUNNING) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  submit_ok(*jobs, scene);
+  grpc::ClientContext context;
+  v1::SubmitJobRequest request;
+  request.set_scene_json(scene);
+  v1::Job job;
+  EXPECT_EQ(jobs->SubmitJob(&context, request, &job).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(server->terminate(), 0);
+}
+
+TEST_F(ServerTest, SubmitAndCancelNeedTheToken) {
+  std::ofstream(dir_.file("token")) << "s3cret\n";
+  const auto server = start({"--workers", "1", "--token-file", dir_.file("token")});
+  const auto jobs = v1::Jobs::NewStub(server->channel());
+  auto submit = [&](const std::string& authorization) {
+    grpc::ClientContext context;
+    if (!authorization.empty()) context.AddMetadata("authorization", authorization);
+    v1::SubmitJobRequest request;
+    request.set_scene_json(test_support::small_scene(1, 1));
+    v1::Job job;
+    return std::pair{jobs->SubmitJob(&context, request, &job), job};
+  };
+  EXPECT_EQ(submit("").first.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(submit("Bearer wrong").first.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(submit("s3cret").first.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  const auto [status, job] = submit("Bearer s3cret");
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  {
+    grpc::ClientContext context;
+    v1::CancelJobRequest request;
+    request.set_name(job.name());
+    v1::Job out;
+    EXPECT_EQ(jobs->CancelJob(&context, request, &out).error_code(),
+              grpc::StatusCode::UNAUTHENTICATED);
+  }
+  // Reading needs no token.
+  grpc::ClientContext context;
+  v1::GetJobRequest request;
+  request.set_name(job.name());
+  v1::Job out;
+  EXPECT_TRUE(jobs->GetJob(&context, request, &out).ok());
+}
+
+TEST_F(ServerTest, KilledDuringARunResumesToTheUninterruptedSeries) {
+  const std::string scene = test_support::small_scene(kTaps, 1);
+  std::string name;
+  {
+    const auto server = start({"--workers", "1"});
+    const auto jobs = v1::Jobs::NewStub(server->channel());
+    name = submit_ok(*jobs, scene).name();
+    ASSERT_TRUE(test_support::wait_for_taps(*jobs, name, 2, 60));
+    server->kill9();
+  }
+  const auto server = start({"--workers", "1"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  const test_support::WatchResult watch = test_support::watch_to_end(*jobs, name);
+  ASSERT_TRUE(watch.status.ok());
+  EXPECT_EQ(watch.messages.back().state(), v1::Job::SUCCEEDED);
+  EXPECT_EQ(test_support::stored_phi(channel, name), reference_);
+  const std::string log = server->log();
+  EXPECT_NE(log.find("was running when the server last stopped"), std::string::npos) << log;
+  EXPECT_NE(log.find("resumed from tap"), std::string::npos) << log;
+}
+
+TEST_F(ServerTest, SigtermCheckpointsRunningJobsWhichResumeOnTheNextStart) {
+  const std::string scene = test_support::small_scene(kTaps, 100);  // no periodic checkpoint
+  std::string name;
+  {
+    const auto server = start({"--workers", "1"});
+    const auto jobs = v1::Jobs::NewStub(server->channel());
+    name = submit_ok(*jobs, scene).name();
+    ASSERT_TRUE(test_support::wait_for_taps(*jobs, name, 1, 60));
+    EXPECT_EQ(server->terminate(), 0);
+    const std::string log = server->log();
+    EXPECT_NE(log.find("received SIGTERM"), std::string::npos) << log;
+    EXPECT_NE(log.find("checkpointed, queued for the next start"), std::string::npos) << log;
+  }
+  const auto server = start({"--workers", "1"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  const test_support::WatchResult watch = test_support::watch_to_end(*jobs, name);
+  EXPECT_EQ(watch.messages.back().state(), v1::Job::SUCCEEDED);
+  EXPECT_EQ(test_support::stored_phi(channel, name), reference_);
+  EXPECT_NE(server->log().find("resumed from tap"), std::string::npos);
+}
+
+TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
+  const auto server = start({"--workers", "2"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  constexpr int kAnalysisTaps = 60;  // analyze needs 50
+  nlohmann::json strong = nlohmann::json::parse(test_support::small_scene(kAnalysisTaps, 100));
+  nlohmann::json weak = strong;
+  weak["protocol"]["pulse_accel"] = 12;
+  const v1::Job a = submit_ok(*jobs, strong.dump());
+  const v1::Job b = submit_ok(*jobs, weak.dump());
+  for (const auto& j : {a, b}) {
+    ASSERT_EQ(test_support::watch_to_end(*jobs, j.name()).messages.back().state(),
+              v1::Job::SUCCEEDED);
+  }
+
+  const auto results = v1::Results::NewStub(channel);
+  grpc::ClientContext context;
+  v1::GetAnalysisRequest request;
+  request.add_jobs(a.name());
+  request.add_jobs(b.id());  // a bare id names the same job
+  request.set_reference(a.name());
+  request.set_bootstrap(50);
+  v1::Analysis analysis;
+  const grpc::Status status = results->GetAnalysis(&context, request, &analysis);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  nlohmann::json served = nlohmann::json::parse(analysis.json());
+
+  // The same series through `edwards analyze`, with V_g from the same test square.
+  std::string series_args;
+  for (const auto& j : {a, b}) {
+    grpc::ClientContext c;
+    v1::ListTapsRequest r;
+    r.set_parent(j.name());
+    v1::ListTapsResponse taps;
+    ASSERT_TRUE(results->ListTaps(&c, r, &taps).ok());
+    ASSERT_EQ(taps.taps_size(), kAnalysisTaps);
+    const std::string csv = dir_.file("job" + j.id() + ".csv");
+    TapCsvWriter writer(csv, false);
+    for (const v1::Tap& t : taps.taps()) {
+      TapRecord record;
+      record.tap = t.tap();
+      record.phi = t.phi();
+      record.phi_left = t.phi_left();
+      record.phi_right = t.phi_right();
+      record.kinetic_energy = t.kinetic_energy();
+      record.at_rest = t.at_rest();
+      record.time = t.time();
+      record.steps = static_cast<std::uint64_t>(t.steps());
+      record.relaxation_time = t.relaxation_time();
+      writer.on_tap(record);
+    }
+    writer.close();
+    series_args += " --series " + j.name() + "=" + csv;
+  }
+  char test_area[64];
+  std::snprintf(test_area, sizeof(test_area), "%.17g", 0.05 * 0.05);
+  const std::string out = dir_.file("analyze.json");
+  const std::string command = std::string(EDWARDS_BIN_DIR "/edwards analyze") + series_args +
+                              " --reference " + a.name() + " --test-area " + test_area +
+                              " --bootstrap 50 --json > " + out + " 2>/dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  nlohmann::json local = nlohmann::json::parse(std::ifstream(out));
+  for (nlohmann::json* doc : {&served, &local}) {
+    for (auto& s : (*doc)["series"]) s.erase("path");  // file path vs job name
+  }
+  EXPECT_EQ(served, local);
+  EXPECT_TRUE(served["series"][1].contains("beta_rel")) << served.dump(2).substr(0, 2000);
+
+  grpc::ClientContext bad_context;
+  v1::GetAnalysisRequest bad;
+  bad.add_jobs(a.name());
+  bad.set_reference(b.name());
+  EXPECT_EQ(results->GetAnalysis(&bad_context, bad, &analysis).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(trailing_field(bad_context), "reference");
+}
+
+}  // namespace
+}  // namespace edwards

@@ -1,0 +1,168 @@
+// The server's SQLite store and job queue, on real files.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "server/job_queue.h"
+#include "server/store.h"
+#include "tests/unit/temp_dir.h"
+
+namespace edwards::server {
+namespace {
+
+using test_support::TempDir;
+
+NewJob new_job(const std::string& request_id = "", std::int32_t priority = 0) {
+  return NewJob{"scene", "{}", request_id, priority, {{"sweep", "a"}}, 10};
+}
+
+TapRecord tap(std::int32_t n, double phi) {
+  TapRecord t;
+  t.tap = n;
+  t.phi = phi;
+  t.at_rest = true;
+  t.stress = std::array<double, 4>{1, 2, 3, 4};
+  t.segregation = SegregationProfile{{0.1, 0.2}, {1, 2}, {0, 3}};
+  t.steps = 1000u * static_cast<std::uint64_t>(n);
+  return t;
+}
+
+TEST(Store, CreatesAVersionedSchemaAndReopensIt) {
+  TempDir dir;
+  const std::string path = dir.file("s.sqlite");
+  std::int64_t id = 0;
+  {
+    Store store(path);
+    id = store.insert_job(new_job()).first.id;
+  }
+  Store again(path);
+  ASSERT_TRUE(again.job(id));
+  sqlite::Database db(path, SQLITE_OPEN_READONLY);
+  sqlite::Statement v = db.prepare("PRAGMA user_version");
+  ASSERT_TRUE(v.step());
+  EXPECT_EQ(v.column_int64(0), Store::kSchemaVersion);
+  sqlite::Statement j = db.prepare("PRAGMA journal_mode");
+  ASSERT_TRUE(j.step());
+  EXPECT_EQ(j.column_text(0), "wal");
+}
+
+TEST(Store, RefusesAForeignOrNewerDatabase) {
+  TempDir dir;
+  {
+    sqlite::Database db(dir.file("other.sqlite"), SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    db.exec("CREATE TABLE t (x)");
+  }
+  EXPECT_THROW(Store(dir.file("other.sqlite")), std::runtime_error);
+  { Store store(dir.file("new.sqlite")); }
+  {
+    sqlite::Database db(dir.file("new.sqlite"), SQLITE_OPEN_READWRITE);
+    db.exec("PRAGMA user_version = 99");
+  }
+  EXPECT_THROW(Store(dir.file("new.sqlite")), std::runtime_error);
+}
+
+TEST(Store, ARequestIdMakesOneJob) {
+  TempDir dir;
+  Store store(dir.file("s.sqlite"));
+  const auto [a, a_new] = store.insert_job(new_job("r1"));
+  const auto [b, b_new] = store.insert_job(new_job("r1"));
+  const auto [c, c_new] = store.insert_job(new_job());
+  const auto [d, d_new] = store.insert_job(new_job());
+  EXPECT_TRUE(a_new);
+  EXPECT_FALSE(b_new);
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_TRUE(c_new && d_new);  // no request_id: never deduplicated
+  EXPECT_NE(c.id, d.id);
+  EXPECT_EQ(store.job_by_request_id("r1")->id, a.id);
+  EXPECT_EQ(a.labels.at("sweep"), "a");
+  EXPECT_EQ(a.state, JobState::kQueued);
+}
+
+TEST(Store, TapsKeepTheSummaryUpToDateAndTruncationRecomputesIt) {
+  TempDir dir;
+  Store store(dir.file("s.sqlite"));
+  const std::int64_t id = store.insert_job(new_job()).first.id;
+  store.append_tap(id, tap(1, 0.80));
+  EXPECT_EQ(store.job(id)->summary.n, 1);
+  EXPECT_EQ(store.job(id)->summary.mean, 0.80);
+  store.append_tap(id, tap(2, 0.82));
+  store.append_tap(id, tap(3, 0.84));
+  JobRecord j = *store.job(id);
+  EXPECT_EQ(j.taps_done, 3);
+  EXPECT_NEAR(j.summary.mean, 0.82, 1e-15);
+  EXPECT_NEAR(j.summary.std, 0.02, 1e-15);
+  EXPECT_LT(j.summary.mean_lo, 0.82);
+  EXPECT_GT(j.summary.mean_hi, 0.82);
+  EXPECT_LT(j.summary.std_lo, 0.02);
+  EXPECT_GT(j.summary.std_hi, 0.02);
+  EXPECT_EQ(j.summary.last_phi, 0.84);
+  EXPECT_THROW(store.append_tap(id, tap(3, 0.9)), sqlite::Error);  // never doubled
+
+  const std::vector<TapRecord> taps = store.taps(id, 0, 0);
+  ASSERT_EQ(taps.size(), 3u);
+  EXPECT_EQ(taps[1].phi, 0.82);
+  EXPECT_EQ(taps[1].stress->at(2), 3.0);
+  EXPECT_EQ(taps[1].segregation->large_below, (std::vector<std::int32_t>{0, 3}));
+  EXPECT_EQ(taps[1].steps, 2000u);
+  EXPECT_EQ(store.taps(id, 1, 1).at(0).tap, 2);
+
+  store.save_checkpoint(id, 1, "one");
+  store.save_checkpoint(id, 2, "two");
+  store.save_checkpoint(id, 3, "three");
+  const auto checkpoints = store.checkpoints(id);
+  ASSERT_EQ(checkpoints.size(), 2u);  // the newest two
+  EXPECT_EQ(checkpoints[0].first, 3);
+  EXPECT_EQ(checkpoints[1].second, "two");
+
+  store.truncate_taps_after(id, 2);
+  j = *store.job(id);
+  EXPECT_EQ(j.taps_done, 2);
+  EXPECT_NEAR(j.summary.mean, 0.81, 1e-15);
+  EXPECT_EQ(store.checkpoints(id).size(), 1u);
+}
+
+TEST(Store, RunningJobsAreRequeuedAndStatesFilter) {
+  TempDir dir;
+  Store store(dir.file("s.sqlite"));
+  const std::int64_t a = store.insert_job(new_job("", 0)).first.id;
+  const std::int64_t b = store.insert_job(new_job("", 5)).first.id;
+  const std::int64_t c = store.insert_job(new_job("", 0)).first.id;
+  store.mark_running(a);
+  store.mark_ended(c, JobState::kFailed, "boom");
+  EXPECT_EQ(store.job(c)->error_message, "boom");
+  EXPECT_EQ(store.requeue_running(), (std::vector<std::int64_t>{a}));
+  EXPECT_NE(store.job(a)->started_ms, 0);
+  const auto queued = store.queued_jobs();
+  ASSERT_EQ(queued.size(), 2u);
+  EXPECT_EQ(queued[0].first, b);  // higher priority first
+  EXPECT_EQ(queued[1].first, a);
+  JobFilter failed;
+  failed.state = JobState::kFailed;
+  EXPECT_EQ(store.list_jobs(failed, 0, 10).size(), 1u);
+  JobFilter label;
+  label.label_key = "sweep";
+  label.label_value = "b";
+  EXPECT_TRUE(store.list_jobs(label, 0, 10).empty());
+  EXPECT_EQ(store.list_jobs({}, a, 10).size(), 2u);
+}
+
+TEST(JobQueue, TakesByPriorityThenAge) {
+  JobQueue q(3);
+  EXPECT_TRUE(q.push(1, 0));
+  EXPECT_TRUE(q.push(2, 5));
+  EXPECT_TRUE(q.push(3, 0));
+  EXPECT_FALSE(q.push(4, 9));  // full
+  EXPECT_TRUE(q.full());
+  q.push_unbounded(5, 5);
+  EXPECT_TRUE(q.remove(3));
+  EXPECT_FALSE(q.remove(3));
+  EXPECT_EQ(q.pop(), 2);
+  EXPECT_EQ(q.pop(), 5);
+  EXPECT_EQ(q.pop(), 1);
+  std::thread closer([&q] { q.close(); });
+  EXPECT_EQ(q.pop(), std::nullopt);  // woken by close()
+  closer.join();
+}
+
+}  // namespace
+}  // namespace edwards::server
