@@ -26,6 +26,23 @@ std::string TapCsvWriter::header(bool with_stress) {
   return h;
 }
 
+std::string TapCsvWriter::row(const TapRecord& tap, bool with_stress) {
+  std::string line = std::to_string(tap.tap);
+  for (double value : {tap.phi, tap.phi_left, tap.phi_right, tap.kinetic_energy}) {
+    line += ',';
+    append_number(line, value);
+  }
+  line += tap.at_rest ? ",1" : ",0";
+  if (with_stress) {
+    for (std::size_t k = 0; k < 4; ++k) {
+      line += ',';
+      if (tap.stress) append_number(line, (*tap.stress)[k]);
+    }
+  }
+  line += '\n';
+  return line;
+}
+
 TapCsvWriter::TapCsvWriter(std::string path, bool with_stress, std::FILE* file)
     : path_(std::move(path)), with_stress_(with_stress), file_(file) {}
 
@@ -78,22 +95,9 @@ TapCsvWriter TapCsvWriter::open_for_append(const std::string& path, bool with_st
 
 void TapCsvWriter::on_tap(const TapRecord& tap) {
   if (!file_) throw std::logic_error("tap file " + path_ + " is closed");
-  line_.clear();
-  line_ += std::to_string(tap.tap);
-  for (double value : {tap.phi, tap.phi_left, tap.phi_right, tap.kinetic_energy}) {
-    line_ += ',';
-    append_number(line_, value);
-  }
-  line_ += tap.at_rest ? ",1" : ",0";
-  if (with_stress_) {
-    for (std::size_t k = 0; k < 4; ++k) {
-      line_ += ',';
-      if (tap.stress) append_number(line_, (*tap.stress)[k]);
-    }
-  }
-  line_ += '\n';
+  const std::string line = row(tap, with_stress_);
   // Flushed per row: a run killed later still has this tap on disk.
-  if (std::fwrite(line_.data(), 1, line_.size(), file_.get()) != line_.size() ||
+  if (std::fwrite(line.data(), 1, line.size(), file_.get()) != line.size() ||
       std::fflush(file_.get()) != 0) {
     fail("cannot write tap file", path_);
   }

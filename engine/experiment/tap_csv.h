@@ -29,6 +29,8 @@ class TapCsvWriter : public TapSink {
   ~TapCsvWriter() override = default;
 
   static std::string header(bool with_stress);
+  // One row, with its newline (the same text the writer appends to its file).
+  static std::string row(const TapRecord& tap, bool with_stress);
 
   void on_tap(const TapRecord& tap) override;
   // The CSV holds no state: resuming is driven by the run file.
@@ -46,7 +48,6 @@ class TapCsvWriter : public TapSink {
   std::string path_;
   bool with_stress_ = false;
   std::unique_ptr<std::FILE, FileCloser> file_;
-  std::string line_;
 };
 
 }  // namespace edwards
