@@ -1,12 +1,16 @@
 # edwardsd: the simulation service. Everything but main() is in edwards_server, so the tests
 # link the same code the daemon runs.
 find_package(gRPC CONFIG REQUIRED)
+# cpp-httplib 0.11 is a compiled library here; its pkg-config file adds the defines that
+# must match how it was built (toolchain-notes.md).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 file(GLOB EDWARDS_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM EDWARDS_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(edwards_server STATIC ${EDWARDS_SERVER_SOURCES})
 target_include_directories(edwards_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(edwards_server PUBLIC edwards_proto edwards_storage edwards_engine edwards_analysis
-                      gRPC::grpc++ PRIVATE edwards_warnings)
+                      gRPC::grpc++ PkgConfig::HTTPLIB PRIVATE edwards_warnings)
 
 add_executable(edwardsd main.cpp)
 target_link_libraries(edwardsd PRIVATE edwards_server gRPC::grpc++_reflection CLI11::CLI11

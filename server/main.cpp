@@ -18,6 +18,7 @@
 #include "engine/version.h"
 #include "server/auth.h"
 #include "server/grpc_service.h"
+#include "server/http_gateway.h"
 #include "server/job_queue.h"
 #include "server/log.h"
 #include "server/store.h"
@@ -28,6 +29,7 @@ namespace {
 struct Options {
   std::string db;
   std::string grpc_address = "127.0.0.1:50051";
+  std::string http_address;  // empty: no HTTP gateway
   int workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string token_file;
   int max_queued = 1000;
@@ -74,11 +76,32 @@ int serve(const Options& o, const sigset_t& signals) {
     return 1;
   }
   server->GetHealthCheckService()->SetServingStatus(true);
+  std::optional<edwards::server::HttpGateway> http;
+  int http_port = 0;
+  if (!o.http_address.empty()) {
+    grpc::ChannelArguments args;
+    args.SetMaxReceiveMessageSize(-1);  // all taps of a long job in one response
+    http.emplace(server->InProcessChannel(args), limits.max_scene_bytes);
+    try {
+      http_port = http->start(o.http_address);
+    } catch (const std::exception& e) {
+      log_line(e.what());
+      stopping.store(true);
+      queue.close();
+      workers.join();
+      server->Shutdown();
+      return 1;
+    }
+  }
   const std::string host = o.grpc_address.substr(0, o.grpc_address.rfind(':'));
   log_line(std::string("edwardsd ") + edwards::version_string() + ": gRPC listening on " + host +
            ":" + std::to_string(port) + ", " + std::to_string(o.workers) + " workers, database " +
            o.db + ", " + std::to_string(queued.size()) + " jobs queued" +
            (auth.enabled() ? ", token required" : ""));
+  if (http) {
+    log_line("HTTP listening on " + o.http_address.substr(0, o.http_address.rfind(':')) + ":" +
+             std::to_string(http_port));
+  }
 
   // SIGTERM/SIGINT: stop taking work, report NOT_SERVING, let running jobs checkpoint (they go
   // back to QUEUED), then end the RPCs and exit 0.
@@ -88,6 +111,7 @@ int serve(const Options& o, const sigset_t& signals) {
     log_line(std::string("received ") + (signal == SIGTERM ? "SIGTERM" : "SIGINT") +
              ": stopping; running jobs checkpoint and stay queued");
     server->GetHealthCheckService()->SetServingStatus(false);
+    if (http) http->stop();
     stopping.store(true);
     queue.close();
     workers.join();
@@ -115,6 +139,7 @@ int main(int argc, char** argv) {
   app.add_option("--db", o.db, "SQLite database (created if missing)")->required();
   app.add_option("--grpc", o.grpc_address, "gRPC address (port 0: any free port)")
       ->capture_default_str();
+  app.add_option("--http", o.http_address, "HTTP JSON address, e.g. 127.0.0.1:8080 (port 0: any)");
   app.add_option("--workers", o.workers, "jobs run at once")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

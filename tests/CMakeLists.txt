@@ -34,7 +34,7 @@ endforeach()
 file(GLOB EDWARDS_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cpp)
 add_executable(edwards_integration_tests ${EDWARDS_INTEGRATION_TESTS})
 target_link_libraries(edwards_integration_tests PRIVATE edwards_server edwards_proto edwards_storage
-                      GTest::gtest_main edwards_warnings)
+                      PkgConfig::HTTPLIB GTest::gtest_main edwards_warnings)
 target_compile_definitions(edwards_integration_tests PRIVATE
                            EDWARDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            EDWARDS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -49,6 +50,8 @@ ServerProcess::ServerProcess(const std::string& db, const std::string& log,
   // started.
   const std::size_t skip = read_file(log).size();
   const std::regex listening("gRPC listening on (127\\.0\\.0\\.1:[0-9]+)");
+  const std::regex http_listening("HTTP listening on (127\\.0\\.0\\.1:[0-9]+)");
+  const bool with_http = std::find(args.begin(), args.end(), "--http") != args.end();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (std::chrono::steady_clock::now() < deadline) {
     const std::string text = read_file(log);
@@ -56,7 +59,11 @@ ServerProcess::ServerProcess(const std::string& db, const std::string& log,
     const std::string mine = text.size() > skip ? text.substr(skip) : std::string();
     if (std::regex_search(mine, m, listening)) {
       address_ = m[1];
-      return;
+      if (!with_http) return;
+      if (std::regex_search(mine, m, http_listening)) {
+        http_address_ = m[1];
+        return;
+      }
     }
     int status = 0;
     if (waitpid(pid_, &status, WNOHANG) == pid_) {

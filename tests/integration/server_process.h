@@ -15,7 +15,7 @@ namespace edwards::test_support {
 class ServerProcess {
  public:
   // Starts `edwardsd --db DB --grpc 127.0.0.1:0 ARGS...` with stderr into LOG and waits until
-  // it says which port it listens on.
+  // it says which port it listens on (and which HTTP port, with --http 127.0.0.1:0 in ARGS).
   ServerProcess(const std::string& db, const std::string& log,
                 const std::vector<std::string>& args = {});
   ~ServerProcess();  // SIGKILL if still running
@@ -23,6 +23,8 @@ class ServerProcess {
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   const std::string& address() const { return address_; }
+  // HOST:PORT of the HTTP gateway, when ARGS hold --http.
+  const std::string& http_address() const { return http_address_; }
   std::shared_ptr<grpc::Channel> channel() const;
   // The whole log so far.
   std::string log() const;
@@ -34,6 +36,7 @@ class ServerProcess {
   int pid_ = -1;
   std::string log_path_;
   std::string address_;
+  std::string http_address_;
 };
 
 // The small tapping scene of the tests (30 grains in a 0.1 m box, Verlet at 5e-5 s, 0.5 s

@@ -1,0 +1,303 @@
+#include "server/http_gateway.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <httplib.h>
+
+#include <array>
+#include <charconv>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <utility>
+
+#include "engine/experiment/tap_csv.h"
+
+namespace edwards::server {
+namespace {
+
+constexpr const char* kJson = "application/json";
+
+// HTTP status and canonical name of the gRPC codes the services return (others: 500).
+std::pair<int, const char*> http_status(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::OK:
+      return {200, "OK"};
+    case grpc::StatusCode::INVALID_ARGUMENT:
+      return {400, "INVALID_ARGUMENT"};
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      return {400, "FAILED_PRECONDITION"};
+    case grpc::StatusCode::UNAUTHENTICATED:
+      return {401, "UNAUTHENTICATED"};
+    case grpc::StatusCode::NOT_FOUND:
+      return {404, "NOT_FOUND"};
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return {429, "RESOURCE_EXHAUSTED"};
+    case grpc::StatusCode::UNAVAILABLE:
+      return {503, "UNAVAILABLE"};
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return {504, "DEADLINE_EXCEEDED"};
+    default:
+      return {500, "INTERNAL"};
+  }
+}
+
+// `http_code` 0: the one that corresponds to `code`.
+void send_error(httplib::Response& res, grpc::StatusCode code, const std::string& message,
+                const std::string& field = "", int http_code = 0) {
+  auto [http, name] = http_status(code);
+  if (http_code != 0) http = http_code;
+  nlohmann::json error = {{"code", http}, {"status", name}, {"message", message}};
+  if (!field.empty()) error["field"] = field;
+  res.status = http;
+  res.set_content(nlohmann::json{{"error", error}}.dump(), kJson);
+}
+
+// A parameter error found by the gateway itself, before any RPC.
+void send_invalid(httplib::Response& res, const std::string& field, const std::string& message) {
+  send_error(res, grpc::StatusCode::INVALID_ARGUMENT, field + ": " + message, field);
+}
+
+void send_status(httplib::Response& res, const grpc::ClientContext& context,
+                 const grpc::Status& status) {
+  std::string field;
+  const auto& md = context.GetServerTrailingMetadata();
+  if (const auto it = md.find("field"); it != md.end()) {
+    field.assign(it->second.data(), it->second.size());
+  }
+  send_error(res, status.error_code(), status.error_message(), field);
+}
+
+void send_message(httplib::Response& res, const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  if (!google::protobuf::util::MessageToJsonString(message, &json, options).ok()) {
+    send_error(res, grpc::StatusCode::INTERNAL, "cannot print the response as JSON");
+    return;
+  }
+  res.set_content(json, kJson);
+}
+
+// The caller's token goes on as gRPC metadata; the service decides.
+void forward_auth(const httplib::Request& req, grpc::ClientContext& context) {
+  if (req.has_header("Authorization")) {
+    context.AddMetadata("authorization", req.get_header_value("Authorization"));
+  }
+}
+
+// An integer query parameter: false (and a 400 sent) if present and not an int32.
+bool int_param(const httplib::Request& req, httplib::Response& res, const std::string& name,
+               std::int32_t& out) {
+  if (!req.has_param(name.c_str())) return true;
+  const std::string text = req.get_param_value(name.c_str());
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+  if (ec != std::errc() || end != text.data() + text.size()) {
+    send_invalid(res, name, "'" + text + "' is not an integer");
+    return false;
+  }
+  return true;
+}
+
+TapRecord to_record(const v1::Tap& t) {
+  TapRecord r;
+  r.tap = t.tap();
+  r.phi = t.phi();
+  r.phi_left = t.phi_left();
+  r.phi_right = t.phi_right();
+  r.kinetic_energy = t.kinetic_energy();
+  r.at_rest = t.at_rest();
+  if (t.has_stress()) {
+    r.stress = std::array<double, 4>{t.stress().sxx(), t.stress().sxy(), t.stress().syx(),
+                                     t.stress().syy()};
+  }
+  return r;
+}
+
+}  // namespace
+
+HttpGateway::HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max_body_bytes)
+    : jobs_(v1::Jobs::NewStub(channel)),
+      results_(v1::Results::NewStub(channel)),
+      health_(grpc::health::v1::Health::NewStub(channel)),
+      http_(std::make_unique<httplib::Server>()) {
+  http_->set_payload_max_length(max_body_bytes);
+  add_routes();
+}
+
+HttpGateway::~HttpGateway() { stop(); }
+
+int HttpGateway::start(const std::string& address) {
+  const auto colon = address.rfind(':');
+  int port = -1;
+  if (colon != std::string::npos) {
+    const std::string p = address.substr(colon + 1);
+    std::from_chars(p.data(), p.data() + p.size(), port);
+  }
+  if (port < 0) throw std::runtime_error("--http " + address + ": expected HOST:PORT");
+  const std::string host = address.substr(0, colon);
+  if (port == 0) {
+    port = http_->bind_to_any_port(host);
+  } else if (!http_->bind_to_port(host, port)) {
+    port = -1;
+  }
+  if (port <= 0) throw std::runtime_error("cannot listen on " + address + " (HTTP)");
+  thread_ = std::thread([this] { http_->listen_after_bind(); });
+  return port;
+}
+
+void HttpGateway::stop() {
+  if (!thread_.joinable()) return;
+  http_->stop();
+  thread_.join();
+}
+
+void HttpGateway::add_routes() {
+  // Unknown paths and refused bodies (over the size limit) get the same error document.
+  http_->set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    const int http = res.status;
+    if (http == 404) {
+      send_error(res, grpc::StatusCode::NOT_FOUND, req.method + " " + req.path + ": no such path");
+    } else if (http == 413) {
+      send_error(res, grpc::StatusCode::RESOURCE_EXHAUSTED, "the request body is too large", "",
+                 413);
+    } else {
+      send_error(res, grpc::StatusCode::INVALID_ARGUMENT, "malformed request", "", http);
+    }
+  });
+
+  http_->Get("/healthz", [this](const httplib::Request&, httplib::Response& res) {
+    grpc::ClientContext context;
+    grpc::health::v1::HealthCheckResponse response;
+    const grpc::Status status =
+        health_->Check(&context, grpc::health::v1::HealthCheckRequest(), &response);
+    const bool serving =
+        status.ok() && response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+    res.status = serving ? 200 : 503;
+    res.set_content(nlohmann::json{{"status", serving ? "SERVING" : "NOT_SERVING"}}.dump(), kJson);
+  });
+
+  http_->Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
+    v1::SubmitJobRequest request;
+    request.set_scene_json(req.body);
+    request.set_request_id(req.get_param_value("request_id"));
+    std::int32_t priority = 0;
+    if (!int_param(req, res, "priority", priority)) return;
+    request.set_priority(priority);
+    for (std::size_t i = 0; i < req.get_param_value_count("label"); ++i) {
+      const std::string label = req.get_param_value("label", i);
+      const auto eq = label.find('=');
+      (*request.mutable_labels())[label.substr(0, eq)] =
+          eq == std::string::npos ? "" : label.substr(eq + 1);
+    }
+    grpc::ClientContext context;
+    forward_auth(req, context);
+    v1::Job job;
+    const grpc::Status status = jobs_->SubmitJob(&context, request, &job);
+    status.ok() ? send_message(res, job) : send_status(res, context, status);
+  });
+
+  http_->Get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
+    v1::ListJobsRequest request;
+    std::int32_t page_size = 0;
+    if (!int_param(req, res, "page_size", page_size)) return;
+    request.set_page_size(page_size);
+    request.set_page_token(req.get_param_value("page_token"));
+    request.set_label(req.get_param_value("label"));
+    if (req.has_param("state")) {
+      v1::Job::State state;
+      if (!v1::Job::State_Parse(req.get_param_value("state"), &state)) {
+        send_invalid(res, "state", "'" + req.get_param_value("state") + "' is not a job state");
+        return;
+      }
+      request.set_state(state);
+    }
+    grpc::ClientContext context;
+    v1::ListJobsResponse response;
+    const grpc::Status status = jobs_->ListJobs(&context, request, &response);
+    status.ok() ? send_message(res, response) : send_status(res, context, status);
+  });
+
+  http_->Get(R"(/v1/jobs/([^/:]+))", [this](const httplib::Request& req, httplib::Response& res) {
+    v1::GetJobRequest request;
+    request.set_name("jobs/" + req.matches[1].str());
+    grpc::ClientContext context;
+    v1::Job job;
+    const grpc::Status status = jobs_->GetJob(&context, request, &job);
+    status.ok() ? send_message(res, job) : send_status(res, context, status);
+  });
+
+  http_->Post(R"(/v1/jobs/([^/:]+):cancel)",
+              [this](const httplib::Request& req, httplib::Response& res) {
+                v1::CancelJobRequest request;
+                request.set_name("jobs/" + req.matches[1].str());
+                grpc::ClientContext context;
+                forward_auth(req, context);
+                v1::Job job;
+                const grpc::Status status = jobs_->CancelJob(&context, request, &job);
+                status.ok() ? send_message(res, job) : send_status(res, context, status);
+              });
+
+  http_->Get(R"(/v1/jobs/([^/:]+)/taps)",
+             [this](const httplib::Request& req, httplib::Response& res) {
+               v1::ListTapsRequest request;
+               request.set_parent("jobs/" + req.matches[1].str());
+               std::int32_t page_size = 0;
+               if (!int_param(req, res, "page_size", page_size)) return;
+               request.set_page_size(page_size);
+               request.set_page_token(req.get_param_value("page_token"));
+               const std::string format = req.get_param_value("format");
+               if (!format.empty() && format != "csv" && format != "json") {
+                 send_invalid(res, "format", "csv or json");
+                 return;
+               }
+               grpc::ClientContext context;
+               v1::ListTapsResponse response;
+               const grpc::Status status = results_->ListTaps(&context, request, &response);
+               if (!status.ok()) return send_status(res, context, status);
+               if (format != "csv") return send_message(res, response);
+               const bool with_stress = response.taps_size() > 0 && response.taps(0).has_stress();
+               std::string csv = TapCsvWriter::header(with_stress) + '\n';
+               for (const v1::Tap& t : response.taps()) {
+                 csv += TapCsvWriter::row(to_record(t), with_stress);
+               }
+               res.set_content(csv, "text/csv");
+             });
+
+  http_->Get("/v1/analysis", [this](const httplib::Request& req, httplib::Response& res) {
+    v1::GetAnalysisRequest request;
+    const std::string jobs = req.get_param_value("jobs");
+    for (std::size_t start = 0; start < jobs.size();) {
+      const std::size_t comma = std::min(jobs.find(',', start), jobs.size());
+      if (comma > start) request.add_jobs(jobs.substr(start, comma - start));
+      start = comma + 1;
+    }
+    request.set_reference(req.get_param_value("reference"));
+    std::int32_t discard = 0;
+    std::int32_t bootstrap = 0;
+    if (!int_param(req, res, "discard", discard) || !int_param(req, res, "bootstrap", bootstrap)) {
+      return;
+    }
+    request.set_discard(discard);
+    request.set_bootstrap(bootstrap);
+    request.set_method(req.get_param_value("method"));
+    const std::string curves = req.get_param_value("curves");
+    request.set_curves(curves == "true" || curves == "1");
+    if (req.has_param("seed")) {
+      std::uint64_t seed = 0;
+      const std::string text = req.get_param_value("seed");
+      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
+      if (ec != std::errc() || end != text.data() + text.size()) {
+        return send_invalid(res, "seed", "'" + text + "' is not an unsigned integer");
+      }
+      request.set_seed(seed);
+    }
+    grpc::ClientContext context;
+    v1::Analysis analysis;
+    const grpc::Status status = results_->GetAnalysis(&context, request, &analysis);
+    if (!status.ok()) return send_status(res, context, status);
+    res.set_content(analysis.json(), kJson);  // the `edwards analyze` document itself
+  });
+}
+
+}  // namespace edwards::server

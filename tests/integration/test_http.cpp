@@ -1,0 +1,184 @@
+// The HTTP JSON gateway of the real edwardsd (shared/interfaces.md, "Server").
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "server_process.h"
+#include "tests/unit/temp_dir.h"
+
+namespace edwards {
+namespace {
+
+using nlohmann::json;
+using test_support::ServerProcess;
+using test_support::TempDir;
+
+constexpr int kTaps = 4;
+
+class HttpTest : public ::testing::Test {
+ protected:
+  std::unique_ptr<ServerProcess> start(std::vector<std::string> args = {}) {
+    args.insert(args.end(), {"--http", "127.0.0.1:0", "--workers", "1"});
+    return std::make_unique<ServerProcess>(dir_.file("server.sqlite"), dir_.file("server.log"),
+                                           args);
+  }
+  static httplib::Client client(const ServerProcess& server) {
+    const std::string& a = server.http_address();
+    const auto colon = a.rfind(':');
+    httplib::Client c(a.substr(0, colon), std::stoi(a.substr(colon + 1)));
+    c.set_read_timeout(30);
+    return c;
+  }
+  static json body(const httplib::Result& r) { return json::parse(r->body); }
+
+  // Polls GET /v1/jobs/{id} until the job has ended.
+  static json wait_until_ended(httplib::Client& c, const std::string& id) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (std::chrono::steady_clock::now() < deadline) {
+      const auto r = c.Get(("/v1/jobs/" + id).c_str());
+      if (r && r->status == 200) {
+        const json job = body(r);
+        const std::string state = job["state"];
+        if (state == "SUCCEEDED" || state == "FAILED" || state == "CANCELLED") return job;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return {};
+  }
+
+  TempDir dir_;
+};
+
+TEST_F(HttpTest, SubmitGetListTapsAndAnalysisAsJson) {
+  const auto server = start();
+  auto c = client(*server);
+  const auto health = c.Get("/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  EXPECT_EQ(body(health)["status"], "SERVING");
+
+  const std::string scene = test_support::small_scene(kTaps, 1);
+  const auto submitted =
+      c.Post("/v1/jobs?request_id=h1&priority=3&label=sweep%3Da", scene, "application/json");
+  ASSERT_TRUE(submitted);
+  ASSERT_EQ(submitted->status, 200) << submitted->body;
+  const json job = body(submitted);
+  const std::string id = job["id"];
+  EXPECT_EQ(job["name"], "jobs/" + id);
+  EXPECT_EQ(job["state"], "QUEUED");
+  EXPECT_EQ(job["priority"], 3);
+  EXPECT_EQ(job["labels"]["sweep"], "a");
+  EXPECT_EQ(job["taps_done"], 0);  // primitive fields are printed even when 0
+  EXPECT_EQ(job["error_message"], "");
+  // A retried POST with the same request_id: the same job.
+  EXPECT_EQ(body(c.Post("/v1/jobs?request_id=h1", scene, "application/json"))["id"], id);
+
+  const json done = wait_until_ended(c, id);
+  ASSERT_EQ(done["state"], "SUCCEEDED") << done.dump();
+  EXPECT_EQ(done["taps_done"], kTaps);
+  EXPECT_EQ(done["summary"]["n"], kTaps);
+
+  const std::vector<double> reference = test_support::reference_phi(scene, dir_.path().string());
+  const json taps = body(c.Get(("/v1/jobs/" + id + "/taps").c_str()));
+  ASSERT_EQ(taps["taps"].size(), static_cast<std::size_t>(kTaps));
+  EXPECT_EQ(taps["next_page_token"], "");
+  for (int i = 0; i < kTaps; ++i) {
+    EXPECT_EQ(taps["taps"][i]["tap"], i + 1);
+    EXPECT_EQ(taps["taps"][i]["phi"].get<double>(), reference[i]);  // exact through JSON
+  }
+  const json page = body(c.Get(("/v1/jobs/" + id + "/taps?page_size=3").c_str()));
+  EXPECT_EQ(page["taps"].size(), 3u);
+  EXPECT_EQ(page["next_page_token"], "3");
+
+  const auto csv = c.Get(("/v1/jobs/" + id + "/taps?format=csv").c_str());
+  ASSERT_EQ(csv->status, 200);
+  EXPECT_EQ(csv->body.substr(0, csv->body.find('\n')),
+            "tap,phi,phi_left,phi_right,kinetic_energy,at_rest,sxx,sxy,syx,syy");
+  EXPECT_EQ(std::count(csv->body.begin(), csv->body.end(), '\n'), kTaps + 1);
+
+  const json list = body(c.Get("/v1/jobs?label=sweep%3Da&state=SUCCEEDED"));
+  ASSERT_EQ(list["jobs"].size(), 1u);
+  EXPECT_EQ(list["jobs"][0]["id"], id);
+
+  // Four taps are too few to analyse, and the document says so.
+  const auto analysis = c.Get(("/v1/analysis?jobs=" + id + "&reference=" + id).c_str());
+  ASSERT_EQ(analysis->status, 200) << analysis->body;
+  const json a = body(analysis);
+  ASSERT_EQ(a["series"].size(), 1u);
+  EXPECT_EQ(a["series"][0]["name"], "jobs/" + id);
+}
+
+TEST_F(HttpTest, ErrorsAreJsonWithTheStatusAndField) {
+  const auto server = start({"--max-grains", "20"});
+  auto c = client(*server);
+  auto expect_error = [](const httplib::Result& r, int code, const std::string& status,
+                         const std::string& field) {
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, code) << r->body;
+    const json e = json::parse(r->body)["error"];
+    EXPECT_EQ(e["code"], code);
+    EXPECT_EQ(e["status"], status);
+    EXPECT_FALSE(e["message"].get<std::string>().empty());
+    if (!field.empty()) {
+      EXPECT_EQ(e["field"], field) << r->body;
+    }
+  };
+  json scene = json::parse(test_support::small_scene(kTaps, 1));
+  scene["grains"] = {{{"count", 10}, {"sides", 10}, {"circumradius", 0.009}}};
+  scene["time_step"] = -1e-5;
+  expect_error(c.Post("/v1/jobs", scene.dump(), "application/json"), 400, "INVALID_ARGUMENT",
+               "time_step");
+  expect_error(c.Post("/v1/jobs", "{\"name\": ", "application/json"), 400, "INVALID_ARGUMENT",
+               "scene_json");
+  expect_error(c.Post("/v1/jobs", "", "application/json"), 400, "INVALID_ARGUMENT", "scene_json");
+  expect_error(c.Post("/v1/jobs?priority=high", scene.dump(), "application/json"), 400,
+               "INVALID_ARGUMENT", "priority");
+  expect_error(c.Post("/v1/jobs", test_support::small_scene(kTaps, 1), "application/json"), 429,
+               "RESOURCE_EXHAUSTED", "");
+  expect_error(c.Post("/v1/jobs", std::string(5 << 20, ' '), "application/json"), 413,
+               "RESOURCE_EXHAUSTED", "");
+  expect_error(c.Get("/v1/jobs/999"), 404, "NOT_FOUND", "");
+  expect_error(c.Get("/v1/jobs/999/taps"), 404, "NOT_FOUND", "");
+  expect_error(c.Post("/v1/jobs/999:cancel", "", "application/json"), 404, "NOT_FOUND", "");
+  expect_error(c.Get("/v1/jobs?state=SLEEPING"), 400, "INVALID_ARGUMENT", "state");
+  expect_error(c.Get("/v1/jobs?page_token=x"), 400, "INVALID_ARGUMENT", "page_token");
+  expect_error(c.Get("/v1/nothing"), 404, "NOT_FOUND", "");
+  expect_error(c.Get("/v1/analysis?jobs=999&reference=999"), 404, "NOT_FOUND", "");
+
+  scene["time_step"] = 5e-5;
+  scene["protocol"]["taps"] = 1;
+  const json job = json::parse(c.Post("/v1/jobs", scene.dump(), "application/json")->body);
+  const std::string id = job["id"];
+  ASSERT_EQ(wait_until_ended(c, id)["state"], "SUCCEEDED");
+  expect_error(c.Post(("/v1/jobs/" + id + ":cancel").c_str(), "", "application/json"), 400,
+               "FAILED_PRECONDITION", "");
+}
+
+TEST_F(HttpTest, TheTokenIsTheAuthorizationHeader) {
+  std::ofstream(dir_.file("token")) << "t0ken\n";
+  const auto server = start({"--token-file", dir_.file("token")});
+  auto c = client(*server);
+  const std::string scene = test_support::small_scene(500, 10);
+  EXPECT_EQ(c.Post("/v1/jobs", scene, "application/json")->status, 401);
+  EXPECT_EQ(
+      c.Post("/v1/jobs", {{"Authorization", "Bearer nope"}}, scene, "application/json")->status,
+      401);
+  const auto ok =
+      c.Post("/v1/jobs", {{"Authorization", "Bearer t0ken"}}, scene, "application/json");
+  ASSERT_EQ(ok->status, 200) << ok->body;
+  const std::string id = json::parse(ok->body)["id"];
+  EXPECT_EQ(c.Get(("/v1/jobs/" + id).c_str())->status, 200);  // reads need no token
+  const std::string cancel = "/v1/jobs/" + id + ":cancel";
+  EXPECT_EQ(c.Post(cancel.c_str(), "", "application/json")->status, 401);
+  EXPECT_EQ(
+      c.Post(cancel.c_str(), {{"Authorization", "Bearer t0ken"}}, "", "application/json")->status,
+      200);
+  EXPECT_EQ(wait_until_ended(c, id)["state"], "CANCELLED");
+}
+
+}  // namespace
+}  // namespace edwards
