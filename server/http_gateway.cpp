@@ -115,10 +115,12 @@ TapRecord to_record(const v1::Tap& t) {
 
 }  // namespace
 
-HttpGateway::HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max_body_bytes)
+HttpGateway::HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max_body_bytes,
+                         std::function<std::string()> metrics)
     : jobs_(v1::Jobs::NewStub(channel)),
       results_(v1::Results::NewStub(channel)),
       health_(grpc::health::v1::Health::NewStub(channel)),
+      metrics_(std::move(metrics)),
       http_(std::make_unique<httplib::Server>()) {
   http_->set_payload_max_length(max_body_bytes);
   add_routes();
@@ -175,6 +177,10 @@ void HttpGateway::add_routes() {
         status.ok() && response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
     res.status = serving ? 200 : 503;
     res.set_content(nlohmann::json{{"status", serving ? "SERVING" : "NOT_SERVING"}}.dump(), kJson);
+  });
+
+  http_->Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+    res.set_content(metrics_(), "text/plain; version=0.0.4");
   });
 
   http_->Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {

@@ -3,6 +3,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -23,7 +24,9 @@ namespace edwards::server {
 // {"error": {"code", "status", "message", "field"}}.
 class HttpGateway {
  public:
-  HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max_body_bytes);
+  // `metrics` renders GET /metrics (Prometheus text format).
+  HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max_body_bytes,
+              std::function<std::string()> metrics);
   ~HttpGateway();
   HttpGateway(const HttpGateway&) = delete;
   HttpGateway& operator=(const HttpGateway&) = delete;
@@ -39,6 +42,7 @@ class HttpGateway {
   std::unique_ptr<v1::Jobs::Stub> jobs_;
   std::unique_ptr<v1::Results::Stub> results_;
   std::unique_ptr<grpc::health::v1::Health::Stub> health_;
+  std::function<std::string()> metrics_;
   std::unique_ptr<httplib::Server> http_;
   std::thread thread_;
 };

@@ -21,6 +21,7 @@
 #include "server/http_gateway.h"
 #include "server/job_queue.h"
 #include "server/log.h"
+#include "server/metrics.h"
 #include "server/store.h"
 #include "server/worker_pool.h"
 
@@ -81,7 +82,9 @@ int serve(const Options& o, const sigset_t& signals) {
   if (!o.http_address.empty()) {
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(-1);  // all taps of a long job in one response
-    http.emplace(server->InProcessChannel(args), limits.max_scene_bytes);
+    const edwards::server::Metrics metrics(store, queue, workers);
+    http.emplace(server->InProcessChannel(args), limits.max_scene_bytes,
+                 [metrics] { return metrics.render(); });
     try {
       http_port = http->start(o.http_address);
     } catch (const std::exception& e) {

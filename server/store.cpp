@@ -266,6 +266,18 @@ std::vector<JobRecord> Store::list_jobs(const JobFilter& filter, std::int64_t af
   return jobs;
 }
 
+std::map<JobState, std::int64_t> Store::count_by_state() const {
+  sqlite::Database db = reader();
+  sqlite::Statement s = db.prepare("SELECT state, count(*) FROM jobs GROUP BY state");
+  std::map<JobState, std::int64_t> counts;
+  while (s.step()) {
+    if (const auto state = job_state_from_string(s.column_text(0))) {
+      counts[*state] = s.column_int64(1);
+    }
+  }
+  return counts;
+}
+
 std::optional<JobRecord> Store::job_by_request_id(const std::string& request_id) const {
   sqlite::Database db = reader();
   sqlite::Statement s =

@@ -62,6 +62,8 @@ class Store {
   std::optional<JobRecord> job(std::int64_t id) const;
   // Jobs with id > after_id in id order (submission order), at most `limit`.
   std::vector<JobRecord> list_jobs(const JobFilter& filter, std::int64_t after_id, int limit) const;
+  // Number of jobs in each state (states without jobs are absent).
+  std::map<JobState, std::int64_t> count_by_state() const;
   std::optional<JobRecord> job_by_request_id(const std::string& request_id) const;
   // Queued jobs as (id, priority), in the order a worker should take them.
   std::vector<std::pair<std::int64_t, std::int32_t>> queued_jobs() const;

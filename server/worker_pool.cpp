@@ -55,24 +55,40 @@ void WorkerPool::request_cancel(std::int64_t id) {
 }
 
 std::optional<LiveProgress> WorkerPool::progress(std::int64_t id) const {
-  std::shared_ptr<Running> r;
-  {
-    std::lock_guard lock(mutex_);
-    const auto it = running_.find(id);
-    if (it == running_.end()) return std::nullopt;
-    r = it->second;
-  }
+  std::lock_guard lock(mutex_);
+  const auto it = running_.find(id);
+  if (it == running_.end() || it->second->bodies == 0) return std::nullopt;
+  const Running& r = *it->second;
   LiveProgress p;
   const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - r->start).count();
-  if (wall > 0.0) {
-    p.steps_per_second = static_cast<double>(r->steps.load() - r->start_steps) / wall;
-  }
-  const std::int32_t taps = r->taps_this_run.load();
-  if (taps > 0) {
-    p.estimated_seconds_left = wall / taps * (r->taps_left_at_start - taps);
-  }
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
+  if (wall > 0.0) p.steps_per_second = static_cast<double>(r.steps.load() - r.start_steps) / wall;
+  const std::int32_t taps = r.taps_this_run.load();
+  if (taps > 0) p.estimated_seconds_left = wall / taps * (r.taps_left_at_start - taps);
   return p;
+}
+
+WorkTotals WorkerPool::totals() const {
+  WorkTotals t;
+  t.taps = taps_.load();
+  t.particle_steps = particle_steps_.load();
+  std::lock_guard lock(mutex_);
+  const auto now = std::chrono::steady_clock::now();
+  for (const auto& [id, r] : running_) {
+    ++t.running;
+    const double wall = std::chrono::duration<double>(now - r->start).count();
+    if (wall <= 0.0 || r->bodies == 0) continue;  // not started yet
+    t.taps_per_second += r->taps_this_run.load() / wall;
+    t.particle_steps_per_second +=
+        static_cast<double>(r->steps.load() - r->start_steps) * r->bodies / wall;
+  }
+  return t;
+}
+
+void WorkerPool::count_steps(Running& r, std::uint64_t steps) {
+  r.steps.store(steps);
+  particle_steps_.fetch_add((steps - r.counted_steps) * static_cast<std::uint64_t>(r.bodies));
+  r.counted_steps = steps;
 }
 
 void WorkerPool::work() {
@@ -113,10 +129,15 @@ void WorkerPool::run_job(std::int64_t id) {
     const bool resumed = run.taps_done() > 0 || run.prepared();
     store_.truncate_taps_after(id, run.taps_done());
     store_.mark_running(id);
-    running->start = std::chrono::steady_clock::now();
-    running->start_steps = world.step_count();
-    running->steps.store(world.step_count());
-    running->taps_left_at_start = scene.protocol.taps - run.taps_done();
+    {
+      // progress() and totals() read these under the lock; bodies != 0 marks them set.
+      std::lock_guard lock(mutex_);
+      running->start = std::chrono::steady_clock::now();
+      running->start_steps = running->counted_steps = world.step_count();
+      running->steps.store(world.step_count());
+      running->taps_left_at_start = scene.protocol.taps - run.taps_done();
+      running->bodies = world.body_count();
+    }
     log_line(job_label(id) +
              (resumed ? ": resumed from tap " + std::to_string(run.taps_done()) : ": started") +
              " (" + std::to_string(scene.protocol.taps) + " taps, " +
@@ -128,11 +149,12 @@ void WorkerPool::run_job(std::int64_t id) {
     options.checkpoint_every = scene.checkpoint_every;
     options.stop = &stop_;
     options.cancel = &running->cancel;
-    options.on_tap = [&running, &world](const TapRecord&) {
-      running->steps.store(world.step_count());
+    options.on_tap = [this, &running, &world](const TapRecord&) {
+      count_steps(*running, world.step_count());
       running->taps_this_run.fetch_add(1);
+      taps_.fetch_add(1);
     };
-    options.on_progress = [&running, &world] { running->steps.store(world.step_count()); };
+    options.on_progress = [this, &running, &world] { count_steps(*running, world.step_count()); };
     switch (run.run(options)) {
       case RunOutcome::kFinished:
         store_.mark_ended(id, JobState::kSucceeded);

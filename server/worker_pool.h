@@ -22,6 +22,15 @@ struct LiveProgress {
   double estimated_seconds_left = 0.0;  // 0 until a tap is done in this process
 };
 
+// Work done by this process since it started, for /metrics.
+struct WorkTotals {
+  std::uint64_t taps = 0;            // taps committed
+  std::uint64_t particle_steps = 0;  // integration steps x bodies
+  int running = 0;                   // jobs running now
+  double taps_per_second = 0.0;      // summed over the running jobs, since each (re)started
+  double particle_steps_per_second = 0.0;
+};
+
 // `workers` threads, each taking the next job of the queue and running the engine on it
 // (TappingRun) with a sink that commits every tap and checkpoint to the store. A job resumes
 // from its newest usable checkpoint; taps stored after that checkpoint are deleted first and
@@ -38,6 +47,7 @@ class WorkerPool {
   // covers a job between queue and start: the worker sees the request before running it.
   void request_cancel(std::int64_t id);
   std::optional<LiveProgress> progress(std::int64_t id) const;
+  WorkTotals totals() const;
   // Waits for every worker; call after `stop` is set and the queue is closed.
   void join();
 
@@ -45,6 +55,8 @@ class WorkerPool {
   struct Running {
     std::atomic<bool> cancel{false};
     std::atomic<std::uint64_t> steps{0};  // world.step_count(), copied by the worker
+    std::uint64_t counted_steps = 0;      // steps already added to particle_steps_ (worker only)
+    int bodies = 0;
     std::atomic<std::int32_t> taps_this_run{0};
     std::uint64_t start_steps = 0;
     std::int32_t taps_left_at_start = 0;
@@ -53,6 +65,8 @@ class WorkerPool {
 
   void work();
   void run_job(std::int64_t id);
+  // Called by the worker of `r` with the world's step count.
+  void count_steps(Running& r, std::uint64_t steps);
 
   Store& store_;
   JobQueue& queue_;
@@ -60,6 +74,8 @@ class WorkerPool {
   mutable std::mutex mutex_;
   std::map<std::int64_t, std::shared_ptr<Running>> running_;
   std::set<std::int64_t> cancel_requested_;
+  std::atomic<std::uint64_t> taps_{0};
+  std::atomic<std::uint64_t> particle_steps_{0};
   std::vector<std::thread> threads_;
 };
 

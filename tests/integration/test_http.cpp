@@ -3,6 +3,7 @@
 #include <httplib.h>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -103,6 +104,23 @@ TEST_F(HttpTest, SubmitGetListTapsAndAnalysisAsJson) {
   const json list = body(c.Get("/v1/jobs?label=sweep%3Da&state=SUCCEEDED"));
   ASSERT_EQ(list["jobs"].size(), 1u);
   EXPECT_EQ(list["jobs"][0]["id"], id);
+
+  const auto metrics = c.Get("/metrics");
+  ASSERT_EQ(metrics->status, 200);
+  EXPECT_EQ(metrics->get_header_value("Content-Type"), "text/plain; version=0.0.4");
+  for (const std::string line :
+       {"# TYPE edwards_jobs gauge\n", "edwards_jobs{state=\"SUCCEEDED\"} 1\n",
+        "edwards_jobs{state=\"QUEUED\"} 0\n", "edwards_queue_length 0\n",
+        "edwards_running_jobs 0\n", "edwards_taps_total 4\n",
+        "# TYPE edwards_particle_steps_total counter\n"}) {
+    EXPECT_NE(metrics->body.find(line), std::string::npos) << line << metrics->body;
+  }
+  // 30 grains stepped through the preparation and four taps of 0.5 s at 5e-5 s (10000 steps).
+  const auto at = metrics->body.find("\nedwards_particle_steps_total ");
+  ASSERT_NE(at, std::string::npos);
+  const double particle_steps = std::stod(metrics->body.substr(at + 30));
+  EXPECT_GE(particle_steps, 30.0 * 4 * 10000);
+  EXPECT_EQ(std::fmod(particle_steps, 30.0), 0.0);
 
   // Four taps are too few to analyse, and the document says so.
   const auto analysis = c.Get(("/v1/analysis?jobs=" + id + "&reference=" + id).c_str());
