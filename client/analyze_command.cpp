@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "client/server_client.h"
+#include "edwards/v1/edwards.grpc.pb.h"
 #include "engine/analysis/analyze.h"
 #include "engine/analysis/tap_series.h"
 
@@ -16,6 +18,7 @@ namespace {
 
 struct AnalyzeArgs {
   std::vector<std::string> series;
+  std::vector<std::string> jobs;  // on edwardsd instead of CSV files
   std::vector<std::string> protocols;
   std::string reference;
   double grain_area = 0.0;
@@ -65,6 +68,35 @@ void print_text(const nlohmann::json& j) {
                 j["ideal_quadron"]["beta0"].dump().c_str(),
                 j["ideal_quadron"]["beta0_stderr"].dump().c_str());
   }
+}
+
+// The same analysis of jobs stored on edwardsd (V_g from the reference job's test square).
+int run_on_server(const AnalyzeArgs& a) {
+  auto name = [](const std::string& id) { return id.rfind("jobs/", 0) == 0 ? id : "jobs/" + id; };
+  v1::GetAnalysisRequest request;
+  for (const std::string& j : a.jobs) request.add_jobs(name(j));
+  request.set_reference(name(a.reference));
+  request.set_discard(static_cast<std::int32_t>(a.discard));
+  request.set_method(a.method);
+  request.set_curves(a.curves);
+  request.set_bootstrap(static_cast<std::int32_t>(a.bootstrap));
+  request.set_seed(a.seed);
+  const auto results = v1::Results::NewStub(server_channel());
+  grpc::ClientContext context;
+  v1::Analysis analysis;
+  const grpc::Status status = results->GetAnalysis(&context, request, &analysis);
+  if (!status.ok()) fail(context, status);
+  const nlohmann::json j = nlohmann::json::parse(analysis.json());
+  if (a.json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    print_text(j);
+  }
+  if (j.contains("error")) {
+    std::cerr << "edwards analyze: " << j["error"].get<std::string>() << "\n";
+    return 1;
+  }
+  return 0;
 }
 
 int run(const AnalyzeArgs& a, bool has_grain_area, bool has_test_area) {
@@ -150,8 +182,9 @@ void add_analyze_command(CLI::App& app) {
   auto args = std::make_shared<AnalyzeArgs>();
   CLI::App* cmd = app.add_subcommand(
       "analyze", "Edwards analysis of tap series: statistics, compactivity, ln Z, quadron fit");
-  cmd->add_option("--series", args->series, "NAME=PATH of a tap CSV with a 'phi' column")
-      ->required();
+  cmd->add_option("--series", args->series, "NAME=PATH of a tap CSV with a 'phi' column");
+  cmd->add_option("--jobs", args->jobs, "ID,ID,...: analyse these jobs on edwardsd (--server)")
+      ->delimiter(',');
   cmd->add_option("--reference", args->reference, "name of the reference series")->required();
   auto* ga =
       cmd->add_option("--grain-area", args->grain_area, "V_g: grain area in the test volume (m^2)");
@@ -178,7 +211,21 @@ void add_analyze_command(CLI::App& app) {
   cmd->add_option("--target-std-relative", args->target_std,
                   "target relative 95 % half-width of sigma_phi for taps_needed")
       ->capture_default_str();
-  cmd->callback([args, ga, ta]() {
+  cmd->callback([cmd, args, ga, ta]() {
+    if (!args->jobs.empty()) {
+      if (!args->series.empty()) throw CLI::ValidationError("analyze", "give --series or --jobs");
+      for (const char* local :
+           {"--grain-area", "--test-area", "--rlp", "--rcp", "--kernel", "--protocol",
+            "--target-mean-half-width", "--target-std-relative"}) {
+        if (cmd->count(local) > 0) {
+          throw CLI::ValidationError(local, "not available with --jobs (the server's defaults)");
+        }
+      }
+      const int rc = run_on_server(*args);
+      if (rc != 0) throw CLI::RuntimeError(rc);
+      return;
+    }
+    if (args->series.empty()) throw CLI::ValidationError("analyze", "give --series or --jobs");
     if (ga->count() == 0 && ta->count() == 0) {
       throw CLI::ValidationError("analyze", "give exactly one of --grain-area and --test-area");
     }

@@ -3,6 +3,7 @@
 
 #include "client/analyze_command.h"
 #include "client/commands.h"
+#include "client/server_client.h"
 #include "engine/version.h"
 
 int main(int argc, char** argv) {
@@ -12,6 +13,8 @@ int main(int argc, char** argv) {
   edwards::cli::add_run_command(app);
   edwards::cli::add_convergence_command(app);
   edwards::cli::add_analyze_command(app);
+  edwards::cli::add_server_options(app);
+  edwards::cli::add_job_commands(app);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }
