@@ -42,3 +42,17 @@ target_compile_definitions(edwards_integration_tests PRIVATE
 add_dependencies(edwards_integration_tests edwardsd edwards)
 gtest_discover_tests(edwards_integration_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS integration TIMEOUT 120)
+
+# The Python client (Debian's python3-grpcio, stubs generated at run time): the same calls
+# from a second, independent client, and many clients at once.
+execute_process(COMMAND /usr/bin/python3 -c "import grpc, grpc_tools"
+                RESULT_VARIABLE EDWARDS_PYTHON_GRPC OUTPUT_QUIET ERROR_QUIET)
+if(EDWARDS_PYTHON_GRPC EQUAL 0)
+  add_test(NAME python_client
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_client/test_server.py
+                   ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python_client PROPERTIES LABELS integration TIMEOUT 120)
+else()
+  message(WARNING "python3-grpcio or python3-grpc-tools is missing (scripts/setup installs "
+                  "them): the python_client test is not registered")
+endif()
