@@ -415,11 +415,27 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
   if (request->bootstrap() < 0) return invalid_argument(context, "bootstrap", "negative");
   if (request->bootstrap() > 0) options.bootstrap = static_cast<std::size_t>(request->bootstrap());
   if (request->seed() != 0) options.seed = request->seed();
+
+  // Cached by its inputs: the series as read (a job's first n taps never change, resumed or
+  // not) and every option.
+  nlohmann::json key = {{"reference", options.reference},  {"discard", options.discard},
+                        {"method", request->method()},     {"curves", options.curves},
+                        {"bootstrap", options.bootstrap},  {"seed", options.seed},
+                        {"test_area", *options.test_area}, {"series", nlohmann::json::array()}};
+  for (const analysis::SeriesInput& in : inputs) {
+    key["series"].push_back({in.name, in.phi.size()});
+  }
+  const std::string key_text = key.dump();
+  if (std::optional<std::string> cached = c_.store.cached_analysis(key_text)) {
+    response->set_json(std::move(*cached));
+    return Status::OK;
+  }
   try {
     response->set_json(analysis::analyze(inputs, options).json.dump());
   } catch (const std::invalid_argument& e) {
     return invalid_argument(context, "", e.what());
   }
+  c_.store.cache_analysis(key_text, response->json());
   return Status::OK;
 }
 

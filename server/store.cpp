@@ -75,6 +75,14 @@ CREATE TABLE job_summaries (
 );
 )sql";
 
+constexpr const char* kSchemaV2 = R"sql(
+CREATE TABLE analysis_cache (
+  key TEXT PRIMARY KEY,
+  json TEXT NOT NULL,
+  created_ms INTEGER NOT NULL
+);
+)sql";
+
 constexpr const char* kJobColumns =
     "j.id, j.name, j.state, j.scene_json, j.request_id, j.priority, j.labels, j.created_ms, "
     "j.started_ms, j.finished_ms, j.error_message, j.taps_total, j.taps_done, s.n, s.mean, "
@@ -120,7 +128,11 @@ void migrate(sqlite::Database& db, const std::string& path) {
             "PRAGMA user_version = 1;");
     t.commit();
   }
-  // Later versions: `if (version < 2) { ... PRAGMA user_version = 2; }`.
+  if (version < 2) {
+    sqlite::Transaction t(db);
+    db.exec(std::string(kSchemaV2) + "PRAGMA user_version = 2;");
+    t.commit();
+  }
 }
 
 double column_or_zero(const sqlite::Statement& s, int column) {
@@ -460,6 +472,32 @@ void Store::truncate_taps_after(std::int64_t id, std::int32_t tap) {
       .bind_int64(2, tap)
       .run();
   update_summary(id);
+  t.commit();
+}
+
+std::optional<std::string> Store::cached_analysis(const std::string& key) const {
+  sqlite::Database db = reader();
+  sqlite::Statement s = db.prepare("SELECT json FROM analysis_cache WHERE key = ?1");
+  s.bind_text(1, key);
+  if (!s.step()) return std::nullopt;
+  return s.column_text(0);
+}
+
+void Store::cache_analysis(const std::string& key, const std::string& json) {
+  std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  writer_
+      .prepare("INSERT OR REPLACE INTO analysis_cache (key, json, created_ms) VALUES (?1, ?2, ?3)")
+      .bind_text(1, key)
+      .bind_text(2, json)
+      .bind_int64(3, now_ms())
+      .run();
+  writer_
+      .prepare(
+          "DELETE FROM analysis_cache WHERE key NOT IN (SELECT key FROM analysis_cache ORDER BY "
+          "created_ms DESC, rowid DESC LIMIT ?1)")
+      .bind_int64(1, kAnalysesKept)
+      .run();
   t.commit();
 }
 

@@ -35,7 +35,7 @@ struct JobFilter {
 // writer connection under `write_mutex_`; reads open their own read-only connection, which WAL
 // lets run beside the writer. Thread-safe.
 //
-// Schema (user_version 1):
+// Schema (user_version 2; version 1 lacked analysis_cache):
 //   jobs(id INTEGER PRIMARY KEY, name, state, scene_json, request_id UNIQUE (NULL: none),
 //        priority, labels JSON object, created_ms, started_ms, finished_ms, error_message,
 //        taps_total, taps_done)
@@ -43,12 +43,14 @@ struct JobFilter {
 //        segregation JSON, time, steps, relaxation_time; PRIMARY KEY (job_id, tap))
 //   checkpoints(job_id, tap, blob, created_ms; PRIMARY KEY (job_id, tap)): the newest 2
 //   job_summaries(job_id PRIMARY KEY, n, mean, std, mean_lo, mean_hi, std_lo, std_hi, last_phi)
+//   analysis_cache(key TEXT PRIMARY KEY, json, created_ms): the newest kAnalysesKept
 class Store {
  public:
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
   // 'EDWS': an edwardsd database (a run file is 'EDWD').
   static constexpr std::int32_t kApplicationId = 0x45445753;
   static constexpr int kCheckpointsKept = 2;
+  static constexpr int kAnalysesKept = 100;
 
   // Opens or creates the database and migrates it to kSchemaVersion. Refuses a foreign
   // SQLite file and one written by a newer schema.
@@ -84,6 +86,10 @@ class Store {
   // Deletes the taps and checkpoints after `tap` (a job resumed from the checkpoint of `tap`
   // measures them again) and recomputes taps_done and the summary.
   void truncate_taps_after(std::int64_t id, std::int32_t tap);
+
+  // Analysis documents by the text of their inputs (jobs, taps counted, options).
+  std::optional<std::string> cached_analysis(const std::string& key) const;
+  void cache_analysis(const std::string& key, const std::string& json);
 
   // Taps with number > after_tap, in order; limit <= 0: all.
   std::vector<TapRecord> taps(std::int64_t id, std::int32_t after_tap, int limit) const;

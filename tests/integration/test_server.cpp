@@ -4,11 +4,13 @@
 #include <chrono>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <thread>
 
 #include "engine/experiment/tap_csv.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "server_process.h"
+#include "storage/sqlite.h"
 #include "tests/unit/temp_dir.h"
 
 namespace edwards {
@@ -460,6 +462,16 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   const grpc::Status status = results->GetAnalysis(&context, request, &analysis);
   ASSERT_TRUE(status.ok()) << status.error_message();
   nlohmann::json served = nlohmann::json::parse(analysis.json());
+  {  // Asked again: the same document, from the cache.
+    grpc::ClientContext again_context;
+    v1::Analysis again;
+    ASSERT_TRUE(results->GetAnalysis(&again_context, request, &again).ok());
+    EXPECT_EQ(again.json(), analysis.json());
+    sqlite::Database db(dir_.file("server.sqlite"), SQLITE_OPEN_READONLY);
+    sqlite::Statement count = db.prepare("SELECT count(*) FROM analysis_cache");
+    ASSERT_TRUE(count.step());
+    EXPECT_EQ(count.column_int64(0), 1);
+  }
 
   // The same series through `edwards analyze`, with V_g from the same test square.
   std::string series_args;
@@ -509,6 +521,29 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   EXPECT_EQ(results->GetAnalysis(&bad_context, bad, &analysis).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(trailing_field(bad_context), "reference");
+}
+
+TEST_F(ServerTest, KilledAtRandomMomentsResumesToTheUninterruptedSeries) {
+  // kill -9 at moments drawn at random (fixed seed: a failure repeats), so that kills land
+  // in steps, in tap commits and in checkpoint writes; the series must still be the one of
+  // an uninterrupted run, no tap lost or doubled.
+  std::mt19937 random(20261213);
+  std::uniform_int_distribution<int> delay_ms(30, 300);
+  std::string name;
+  for (int round = 0; round < 6; ++round) {
+    const auto server = start({"--workers", "1"});
+    const auto jobs = v1::Jobs::NewStub(server->channel());
+    if (round == 0) name = submit_ok(*jobs, test_support::small_scene(kTaps, 1)).name();
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(random)));
+    server->kill9();
+  }
+  const auto server = start({"--workers", "1"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  EXPECT_EQ(test_support::watch_to_end(*jobs, name).messages.back().state(), v1::Job::SUCCEEDED);
+  EXPECT_EQ(test_support::stored_phi(channel, name), reference_);
+  // At least one kill hit the running job (the log holds every round's lines).
+  EXPECT_NE(server->log().find("was running when the server last stopped"), std::string::npos);
 }
 
 }  // namespace

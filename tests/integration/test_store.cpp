@@ -46,6 +46,29 @@ TEST(Store, CreatesAVersionedSchemaAndReopensIt) {
   EXPECT_EQ(j.column_text(0), "wal");
 }
 
+TEST(Store, MigratesAVersion1Database) {
+  TempDir dir;
+  const std::string path = dir.file("s.sqlite");
+  std::int64_t id = 0;
+  {
+    Store store(path);
+    id = store.insert_job(new_job("kept")).first.id;
+  }
+  {  // What version 1 looked like: no analysis cache.
+    sqlite::Database db(path, SQLITE_OPEN_READWRITE);
+    db.exec("DROP TABLE analysis_cache; PRAGMA user_version = 1;");
+  }
+  Store store(path);
+  EXPECT_EQ(store.job(id)->request_id, "kept");
+  EXPECT_FALSE(store.cached_analysis("k"));
+  store.cache_analysis("k", "{}");
+  EXPECT_EQ(store.cached_analysis("k"), "{}");
+  sqlite::Database db(path, SQLITE_OPEN_READONLY);
+  sqlite::Statement v = db.prepare("PRAGMA user_version");
+  ASSERT_TRUE(v.step());
+  EXPECT_EQ(v.column_int64(0), 2);
+}
+
 TEST(Store, RefusesAForeignOrNewerDatabase) {
   TempDir dir;
   {
