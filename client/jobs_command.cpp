@@ -14,6 +14,7 @@
 #include "client/server_client.h"
 #include "edwards/v1/edwards.grpc.pb.h"
 #include "engine/experiment/scene.h"
+#include "engine/experiment/sweep.h"
 #include "engine/experiment/tap_csv.h"
 
 namespace edwards::cli {
@@ -77,28 +78,49 @@ void add_submit(CLI::App& app) {
     std::vector<std::string> labels;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("submit", "queue a scene on edwardsd; prints the job id");
-  cmd->add_option("SCENE", a->scene, "scene JSON file")->required();
+  CLI::App* cmd = app.add_subcommand(
+      "submit", "queue a scene (or every scene of a sweep file) on edwardsd; prints the job ids");
+  cmd->add_option("SCENE", a->scene, "scene or sweep JSON file")->required();
   cmd->add_option("--request-id", a->request_id, "idempotency key: a retry returns the same job");
   cmd->add_option("--priority", a->priority, "higher runs first");
   cmd->add_option("--label", a->labels, "KEY=VALUE (repeatable)");
   cmd->callback([a] {
-    v1::SubmitJobRequest request;
-    request.set_scene_json(read_scene_file(a->scene));
-    request.set_request_id(a->request_id);
-    request.set_priority(a->priority);
-    for (const std::string& l : a->labels) {
-      const auto eq = l.find('=');
-      (*request.mutable_labels())[l.substr(0, eq)] =
-          eq == std::string::npos ? "" : l.substr(eq + 1);
+    const std::string text = read_scene_file(a->scene);
+    // A sweep file becomes one job per scene; anything else goes to the server as it is
+    // (which names what is wrong with it).
+    std::vector<std::string> scenes;
+    const nlohmann::json parsed = nlohmann::json::parse(text, nullptr, false);
+    if (is_sweep(parsed)) {
+      try {
+        for (const nlohmann::json& s : expand_sweep(parsed)) scenes.push_back(s.dump());
+      } catch (const SceneError& e) {
+        std::fprintf(stderr, "edwards: invalid sweep file %s: %s\n", a->scene.c_str(), e.what());
+        throw CLI::RuntimeError(2);
+      }
+    } else {
+      scenes.push_back(text);
     }
     const auto jobs = v1::Jobs::NewStub(server_channel());
-    grpc::ClientContext context;
-    authorize(context);
-    v1::Job job;
-    const grpc::Status status = jobs->SubmitJob(&context, request, &job);
-    if (!status.ok()) fail(context, status);
-    std::printf("%s\n", job.id().c_str());
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      v1::SubmitJobRequest request;
+      request.set_scene_json(scenes[i]);
+      if (!a->request_id.empty()) {
+        request.set_request_id(scenes.size() == 1 ? a->request_id
+                                                  : a->request_id + "-" + std::to_string(i + 1));
+      }
+      request.set_priority(a->priority);
+      for (const std::string& l : a->labels) {
+        const auto eq = l.find('=');
+        (*request.mutable_labels())[l.substr(0, eq)] =
+            eq == std::string::npos ? "" : l.substr(eq + 1);
+      }
+      grpc::ClientContext context;
+      authorize(context);
+      v1::Job job;
+      const grpc::Status status = jobs->SubmitJob(&context, request, &job);
+      if (!status.ok()) fail(context, status);
+      std::printf("%s\n", job.id().c_str());
+    }
   });
 }
 

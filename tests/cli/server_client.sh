@@ -91,6 +91,19 @@ expect_error 1 "NOT_FOUND: jobs/999 not found" e status 999
 expect_error 2 "time_step" e submit bad.json
 expect_error 1 "cannot reach edwardsd" "$bin/edwards" --server 127.0.0.1:1 status 1
 
+# A sweep file: one job per value, named after it.
+python3 -c "
+import json; s = json.load(open('scene.json'))
+json.dump({'base': s, 'sweep': {'protocol.pulse_accel': [12, 15]}}, open('sweep.json', 'w'))"
+mapfile -t swept < <(e submit sweep.json)
+[ "${#swept[@]}" -eq 2 ] || fail "sweep submit printed ${#swept[@]} ids"
+e watch "${swept[1]}" 2> /dev/null || fail "watch the sweep's second job"
+e status "${swept[1]}" | grep -q "small-negative-g-pulse_accel=15  SUCCEEDED" ||
+  fail "sweep job name: $(e status "${swept[1]}")"
+e taps "${swept[1]}" --csv | cmp - ref.csv || fail "the pulse_accel=15 job differs from scene.json"
+echo '{"base": {}, "sweep": {"seed": 3}}' > badsweep.json
+expect_error 2 "sweep.seed" e submit badsweep.json
+
 # analyze --jobs: the edwards analyze document, computed by the server on the stored taps.
 rc=0
 e analyze --jobs "$id" --reference "$id" --json > analysis.json 2> /dev/null || rc=$?
