@@ -13,6 +13,7 @@ endif()
 option(EDWARDS_WERROR "Treat warnings as errors (scripts/test and CI turn this on)" OFF)
 option(EDWARDS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(EDWARDS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(EDWARDS_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -22,6 +23,16 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+# A fuzzing build instruments everything for libFuzzer's coverage and checks it with ASan and
+# UBSan; it is a build of its own (e.g. build-fuzz), not the Release build.
+if(EDWARDS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "EDWARDS_FUZZ needs clang (CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_library(edwards_warnings INTERFACE)
 target_compile_options(edwards_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -58,4 +69,8 @@ if(EDWARDS_BUILD_TESTS)
 endif()
 if(EDWARDS_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(EDWARDS_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
