@@ -32,8 +32,9 @@ constexpr auto kWatchHeartbeat = std::chrono::seconds(1);
 // INVALID_ARGUMENT naming the field: in the message and in trailing metadata "field".
 Status invalid_argument(grpc::ServerContext* context, const std::string& field,
                         const std::string& message) {
+  if (field.empty()) return {StatusCode::INVALID_ARGUMENT, message};
   context->AddTrailingMetadata("field", field);
-  return {StatusCode::INVALID_ARGUMENT, field.empty() ? message : field + ": " + message};
+  return {StatusCode::INVALID_ARGUMENT, field + ": " + message};
 }
 
 std::optional<std::int64_t> parse_positive(std::string_view text) {

@@ -521,6 +521,16 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   EXPECT_EQ(results->GetAnalysis(&bad_context, bad, &analysis).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(trailing_field(bad_context), "reference");
+
+  grpc::ClientContext twice_context;
+  v1::GetAnalysisRequest twice;
+  twice.add_jobs(a.name());
+  twice.add_jobs(a.id());  // the same job twice: refused by the analysis itself
+  twice.set_reference(a.name());
+  const grpc::Status refused = results->GetAnalysis(&twice_context, twice, &analysis);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(refused.error_message().find("jobs/" + a.id()), std::string::npos)
+      << refused.error_message();
 }
 
 TEST_F(ServerTest, KilledAtRandomMomentsResumesToTheUninterruptedSeries) {
