@@ -45,7 +45,7 @@ gtest_discover_tests(edwards_integration_tests DISCOVERY_MODE PRE_TEST
 
 # The Python client (Debian's python3-grpcio, stubs generated at run time): the same calls
 # from a second, independent client, and many clients at once.
-execute_process(COMMAND /usr/bin/python3 -c "import grpc, grpc_tools"
+execute_process(COMMAND /usr/bin/python3 -c "import grpc, google.protobuf"
                 RESULT_VARIABLE EDWARDS_PYTHON_GRPC OUTPUT_QUIET ERROR_QUIET)
 if(EDWARDS_PYTHON_GRPC EQUAL 0)
   add_test(NAME python_client
@@ -53,6 +53,6 @@ if(EDWARDS_PYTHON_GRPC EQUAL 0)
                    ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(python_client PROPERTIES LABELS integration TIMEOUT 120)
 else()
-  message(WARNING "python3-grpcio or python3-grpc-tools is missing (scripts/setup installs "
-                  "them): the python_client test is not registered")
+  message(WARNING "python3-grpcio is missing (scripts/setup installs it): the python_client "
+                  "test is not registered")
 endif()

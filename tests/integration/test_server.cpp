@@ -513,6 +513,16 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   }
   EXPECT_EQ(served, local);
   EXPECT_TRUE(served["series"][1].contains("beta_rel")) << served.dump(2).substr(0, 2000);
+  // The structured fields repeat the document's main numbers.
+  EXPECT_EQ(analysis.reference(), a.name());
+  ASSERT_EQ(analysis.series_size(), 2);
+  EXPECT_EQ(analysis.series(1).name(), b.name());
+  EXPECT_EQ(analysis.series(1).n(), kAnalysisTaps);
+  EXPECT_EQ(analysis.series(1).phi_mean(), served["series"][1]["phi_mean"].get<double>());
+  ASSERT_TRUE(analysis.series(1).has_beta_rel());
+  EXPECT_EQ(analysis.series(1).beta_rel(), served["series"][1]["beta_rel"].get<double>());
+  EXPECT_EQ(analysis.series(0).beta_rel(), 0.0);  // the reference
+  EXPECT_EQ(analysis.grain_area(), served["grain_area"].get<double>());
 
   grpc::ClientContext bad_context;
   v1::GetAnalysisRequest bad;
@@ -534,16 +544,20 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
 }
 
 TEST_F(ServerTest, KilledAtRandomMomentsResumesToTheUninterruptedSeries) {
-  // kill -9 at moments drawn at random (fixed seed: a failure repeats), so that kills land
-  // in steps, in tap commits and in checkpoint writes; the series must still be the one of
-  // an uninterrupted run, no tap lost or doubled.
+  // Five kill -9s, each after the job has made progress and then a random delay (fixed seed:
+  // a failure repeats), so that kills land in steps, in tap commits and in checkpoint
+  // writes; the series must still be the one of an uninterrupted run.
+  constexpr int kLongTaps = 12;
+  const std::string scene = test_support::small_scene(kLongTaps, 1);
+  const std::vector<double> reference = test_support::reference_phi(scene, dir_.path().string());
   std::mt19937 random(20261213);
-  std::uniform_int_distribution<int> delay_ms(30, 300);
+  std::uniform_int_distribution<int> delay_ms(0, 80);
   std::string name;
-  for (int round = 0; round < 6; ++round) {
+  for (int round = 0; round < 5; ++round) {
     const auto server = start({"--workers", "1"});
     const auto jobs = v1::Jobs::NewStub(server->channel());
-    if (round == 0) name = submit_ok(*jobs, test_support::small_scene(kTaps, 1)).name();
+    if (round == 0) name = submit_ok(*jobs, scene).name();
+    ASSERT_TRUE(test_support::wait_for_taps(*jobs, name, 2 * round + 1, 60));
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(random)));
     server->kill9();
   }
@@ -551,9 +565,10 @@ TEST_F(ServerTest, KilledAtRandomMomentsResumesToTheUninterruptedSeries) {
   const auto channel = server->channel();
   const auto jobs = v1::Jobs::NewStub(channel);
   EXPECT_EQ(test_support::watch_to_end(*jobs, name).messages.back().state(), v1::Job::SUCCEEDED);
-  EXPECT_EQ(test_support::stored_phi(channel, name), reference_);
-  // At least one kill hit the running job (the log holds every round's lines).
-  EXPECT_NE(server->log().find("was running when the server last stopped"), std::string::npos);
+  EXPECT_EQ(test_support::stored_phi(channel, name), reference);
+  // The kills hit the running job (the log holds every round's lines).
+  const std::string log = server->log();
+  EXPECT_NE(log.find("was running when the server last stopped"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 """A second, independent client of edwardsd in Python (Debian's python3-grpcio).
 
-Stubs are generated at run time from proto/ with grpc_tools.protoc into a temporary folder,
-so nothing generated is kept in the repository.
+Stubs are generated at run time from proto/ with protoc and grpc_python_plugin into a
+temporary folder, so nothing generated is kept in the repository.
 """
 import atexit
 import importlib
@@ -23,10 +23,12 @@ def load_stubs(source_dir):
     """
     out = tempfile.mkdtemp(prefix="edwards-pystubs-")
     atexit.register(shutil.rmtree, out, True)
+    # Debian's protoc (3.21, which knows proto3 `optional`) with gRPC's Python plugin; the
+    # protoc inside python3-grpc-tools is older.
     subprocess.run(
-        [sys.executable, "-m", "grpc_tools.protoc", "-I" + os.path.join(source_dir, "proto"),
-         "-I" + HEALTH_PROTO_DIR, "-I/usr/include", "--python_out=" + out,
-         "--grpc_python_out=" + out,
+        ["protoc", "--plugin=protoc-gen-grpc_python=/usr/bin/grpc_python_plugin",
+         "-I" + os.path.join(source_dir, "proto"), "-I" + HEALTH_PROTO_DIR, "-I/usr/include",
+         "--python_out=" + out, "--grpc_python_out=" + out,
          os.path.join(source_dir, "proto", "edwards", "v1", "edwards.proto"),
          os.path.join(HEALTH_PROTO_DIR, "health.proto")],
         check=True)
