@@ -1,5 +1,7 @@
 #include "server/store.h"
 
+#include "storage/tap_row.h"
+
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -170,27 +172,6 @@ JobRecord read_job(const sqlite::Statement& s) {
     j.summary.last_phi = column_or_zero(s, 20);
   }
   return j;
-}
-
-TapRecord read_tap(const sqlite::Statement& s) {
-  TapRecord r;
-  r.tap = static_cast<std::int32_t>(s.column_int64(0));
-  r.phi = s.column_double(1);
-  r.phi_left = s.column_double(2);
-  r.phi_right = s.column_double(3);
-  r.kinetic_energy = s.column_double(4);
-  r.at_rest = s.column_int64(5) != 0;
-  if (!(s.is_null(6) && s.is_null(7) && s.is_null(8) && s.is_null(9))) {
-    r.stress = std::array<double, 4>{s.column_double(6), s.column_double(7), s.column_double(8),
-                                     s.column_double(9)};
-  }
-  if (!s.is_null(10)) {
-    r.segregation = segregation_from_json(nlohmann::json::parse(s.column_text(10)));
-  }
-  r.time = s.column_double(11);
-  r.steps = static_cast<std::uint64_t>(s.column_int64(12));
-  r.relaxation_time = s.column_double(13);
-  return r;
 }
 
 }  // namespace
@@ -508,7 +489,7 @@ std::vector<TapRecord> Store::taps(std::int64_t id, std::int32_t after_tap, int 
                                    "LIMIT ?3");
   s.bind_int64(1, id).bind_int64(2, after_tap).bind_int64(3, limit > 0 ? limit : -1);
   std::vector<TapRecord> taps;
-  while (s.step()) taps.push_back(read_tap(s));
+  while (s.step()) taps.push_back(tap_from_row(s));
   return taps;
 }
 

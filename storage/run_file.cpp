@@ -1,5 +1,7 @@
 #include "storage/run_file.h"
 
+#include "storage/tap_row.h"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -223,30 +225,12 @@ std::vector<TapRecord> RunFile::taps() const {
   sqlite::Statement s = query(std::string("SELECT ") + kTapColumns + " FROM taps ORDER BY tap");
   std::vector<TapRecord> taps;
   while (s.step()) {
-    TapRecord r;
-    r.tap = static_cast<std::int32_t>(s.column_int64(0));
-    r.phi = s.column_double(1);
-    r.phi_left = s.column_double(2);
-    r.phi_right = s.column_double(3);
-    r.kinetic_energy = s.column_double(4);
-    r.at_rest = s.column_int64(5) != 0;
-    // Stress is all or nothing: a measured component that does not exist is NaN.
-    if (!(s.is_null(6) && s.is_null(7) && s.is_null(8) && s.is_null(9))) {
-      r.stress = std::array<double, 4>{s.column_double(6), s.column_double(7), s.column_double(8),
-                                       s.column_double(9)};
+    try {
+      taps.push_back(tap_from_row(s));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error("run file " + path() + ": unreadable segregation of tap " +
+                               std::to_string(s.column_int64(0)) + ": " + e.what());
     }
-    if (!s.is_null(10)) {
-      try {
-        r.segregation = segregation_from_json(nlohmann::json::parse(s.column_text(10)));
-      } catch (const nlohmann::json::exception& e) {
-        throw std::runtime_error("run file " + path() + ": unreadable segregation of tap " +
-                                 std::to_string(r.tap) + ": " + e.what());
-      }
-    }
-    r.time = s.column_double(11);
-    r.steps = static_cast<std::uint64_t>(s.column_int64(12));
-    r.relaxation_time = s.column_double(13);
-    taps.push_back(std::move(r));
   }
   return taps;
 }
