@@ -430,10 +430,13 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
       in.phi.push_back(t.phi);
       if (!t.at_rest) ++in.not_at_rest;
     }
+    const Scene scene = parse_scene(nlohmann::json::parse(job.scene_json));
+    // Labelled by protocol, so the analysis fits each protocol on its own and compares them.
+    in.protocol = std::string(protocol_kind_name(scene.protocol.kind));
     if (job.id == *reference_id) {
       reference_listed = true;
       // V_g = A_t x mean phi of the reference: A_t from the reference's test square.
-      const TestVolume square = test_volume_of(parse_scene(nlohmann::json::parse(job.scene_json)));
+      const TestVolume square = test_volume_of(scene);
       options.test_area = square.size * square.size;
     }
     inputs.push_back(std::move(in));
@@ -460,7 +463,7 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
                         {"bootstrap", options.bootstrap},  {"seed", options.seed},
                         {"test_area", *options.test_area}, {"series", nlohmann::json::array()}};
   for (const analysis::SeriesInput& in : inputs) {
-    key["series"].push_back({in.name, in.phi.size()});
+    key["series"].push_back({in.name, in.phi.size(), *in.protocol});
   }
   const std::string key_text = key.dump();
   if (std::optional<std::string> cached = c_.store.cached_analysis(key_text)) {

@@ -498,7 +498,8 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
       writer.on_tap(record);
     }
     writer.close();
-    series_args += " --series " + j.name() + "=" + csv;
+    // The server labels each job by its scene's protocol.
+    series_args += " --series " + j.name() + "=" + csv + " --protocol " + j.name() + "=negative_g";
   }
   char test_area[64];
   std::snprintf(test_area, sizeof(test_area), "%.17g", 0.05 * 0.05);
@@ -512,6 +513,8 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
     for (auto& s : (*doc)["series"]) s.erase("path");  // file path vs job name
   }
   EXPECT_EQ(served, local);
+  EXPECT_EQ(served["series"][0]["protocol"], "negative_g");
+  EXPECT_TRUE(served.contains("protocol_independence"));
   EXPECT_TRUE(served["series"][1].contains("beta_rel")) << served.dump(2).substr(0, 2000);
   // The structured fields repeat the document's main numbers.
   EXPECT_EQ(analysis.reference(), a.name());
