@@ -113,6 +113,8 @@ TapRecord to_record(const v1::Tap& t) {
   return r;
 }
 
+constexpr std::size_t kHttpThreads = 64;
+
 }  // namespace
 
 HttpGateway::HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max_body_bytes,
@@ -123,6 +125,12 @@ HttpGateway::HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max
       metrics_(std::move(metrics)),
       http_(std::make_unique<httplib::Server>()) {
   http_->set_payload_max_length(max_body_bytes);
+  // Without TCP_NODELAY every response waits ~40 ms for the client's delayed ACK (headers
+  // and body are separate writes): measured 146 requests/s on one connection before.
+  http_->set_tcp_nodelay(true);
+  // A keep-alive connection holds a pool thread between its requests; cpp-httplib's default
+  // of 8 threads would leave the 9th concurrent client waiting for a free one.
+  http_->new_task_queue = [] { return new httplib::ThreadPool(kHttpThreads); };
   add_routes();
 }
 

@@ -39,8 +39,13 @@ target_link_libraries(edwards_integration_tests PRIVATE edwards_server edwards_p
 target_compile_definitions(edwards_integration_tests PRIVATE
                            EDWARDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            EDWARDS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+# LD_PRELOAD shim that kills edwardsd inside an SQLite commit (test_crash.cpp).
+add_library(edwards_crash_in_fsync MODULE ${CMAKE_CURRENT_SOURCE_DIR}/integration/shim/crash_in_fsync.cpp)
+target_link_libraries(edwards_crash_in_fsync PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(edwards_integration_tests PRIVATE
+                           EDWARDS_CRASH_SHIM="$<TARGET_FILE:edwards_crash_in_fsync>")
 # The tests start the binaries: build them first.
-add_dependencies(edwards_integration_tests edwardsd edwards)
+add_dependencies(edwards_integration_tests edwardsd edwards edwards_crash_in_fsync)
 gtest_discover_tests(edwards_integration_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS integration TIMEOUT 120)
 

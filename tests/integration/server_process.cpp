@@ -30,22 +30,30 @@ std::string read_file(const std::string& path) {
 }  // namespace
 
 ServerProcess::ServerProcess(const std::string& db, const std::string& log,
-                             const std::vector<std::string>& args)
+                             const std::vector<std::string>& args,
+                             const std::vector<std::string>& env, bool wait_listening)
     : log_path_(log) {
+  // Built before fork: the child of a threaded process should only exec.
+  std::vector<std::string> environment = env;
+  for (char** e = environ; *e != nullptr; ++e) environment.emplace_back(*e);
+  std::vector<char*> envp;
+  for (std::string& e : environment) envp.push_back(e.data());
+  envp.push_back(nullptr);
   std::vector<std::string> argv = {EDWARDS_BIN_DIR "/edwardsd", "--db", db, "--grpc",
                                    "127.0.0.1:0"};
   argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> c;
+  for (std::string& a : argv) c.push_back(a.data());
+  c.push_back(nullptr);
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");
   if (pid_ == 0) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     dup2(fd, STDERR_FILENO);
-    std::vector<char*> c;
-    for (std::string& a : argv) c.push_back(a.data());
-    c.push_back(nullptr);
-    execv(c[0], c.data());
+    execve(c[0], c.data(), envp.data());
     _exit(127);
   }
+  if (!wait_listening) return;
   // The log of one file may hold earlier servers' lines: count only lines written after ours
   // started.
   const std::size_t skip = read_file(log).size();
@@ -101,6 +109,20 @@ int ServerProcess::terminate() {
   waitpid(pid_, &status, 0);
   pid_ = -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+int ServerProcess::wait_for_signal(double seconds) {
+  if (pid_ <= 0) return -1;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return -1;
 }
 
 std::string small_scene(int taps, int checkpoint_every) {

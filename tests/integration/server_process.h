@@ -16,8 +16,11 @@ class ServerProcess {
  public:
   // Starts `edwardsd --db DB --grpc 127.0.0.1:0 ARGS...` with stderr into LOG and waits until
   // it says which port it listens on (and which HTTP port, with --http 127.0.0.1:0 in ARGS).
+  // ENV: extra NAME=VALUE entries of the server's environment. Without `wait_listening`
+  // the constructor returns at once (for a server expected to die before it listens).
   ServerProcess(const std::string& db, const std::string& log,
-                const std::vector<std::string>& args = {});
+                const std::vector<std::string>& args = {}, const std::vector<std::string>& env = {},
+                bool wait_listening = true);
   ~ServerProcess();  // SIGKILL if still running
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;
@@ -31,6 +34,9 @@ class ServerProcess {
   void kill9();
   // SIGTERM, then waits: the exit code (-1 if killed by a signal).
   int terminate();
+  // Waits up to `seconds` for the server to end by itself: the signal that ended it, 0 for a
+  // normal exit, -1 if it still runs after the wait.
+  int wait_for_signal(double seconds);
 
  private:
   int pid_ = -1;
