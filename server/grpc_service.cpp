@@ -13,6 +13,7 @@
 #include "engine/analysis/analyze.h"
 #include "engine/experiment/build_world.h"
 #include "engine/experiment/scene.h"
+#include "engine/version.h"
 #include "server/log.h"
 
 namespace edwards::server {
@@ -22,7 +23,6 @@ using grpc::Status;
 using grpc::StatusCode;
 
 constexpr int kDefaultPageSize = 50;
-constexpr std::size_t kMaxLabelLength = 63;
 constexpr std::size_t kMaxLabels = 64;
 constexpr std::size_t kMaxRequestIdLength = 200;
 // How often WatchJob looks at the store, and the longest gap between its messages.
@@ -128,6 +128,8 @@ void to_proto(const JobRecord& j, v1::Job* out) {
   out->set_taps_total(j.taps_total);
   out->set_taps_done(j.taps_done);
   to_proto(j.summary, out->mutable_summary());
+  out->set_code_version(j.code_version);
+  out->set_seed(j.seed);
 }
 
 void to_proto(const TapRecord& t, v1::Tap* out) {
@@ -155,18 +157,6 @@ void to_proto(const TapRecord& t, v1::Tap* out) {
   out->set_time(t.time);
   out->set_steps(static_cast<std::int64_t>(t.steps));
   out->set_relaxation_time(t.relaxation_time);
-}
-
-// Label keys and values as in Google Cloud: short, lowercase letters, digits, '_' and '-'
-// (which also keeps them safe inside the store's JSON paths).
-bool valid_label_text(const std::string& s, bool allow_empty) {
-  if (s.size() > kMaxLabelLength || (s.empty() && !allow_empty)) return false;
-  for (const char ch : s) {
-    if (!((ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-')) {
-      return false;
-    }
-  }
-  return true;
 }
 
 // Page tokens are the last id (or tap) of the previous page.
@@ -255,6 +245,7 @@ Status JobsService::SubmitJob(grpc::ServerContext* context, const v1::SubmitJobR
   }
   std::int32_t taps = 0;
   std::string scene_name;
+  std::uint64_t seed = 1;
   try {
     const Scene scene = parse_scene(source);
     if (scene.protocol.kind == ProtocolKind::kNone) {
@@ -270,6 +261,7 @@ Status JobsService::SubmitJob(grpc::ServerContext* context, const v1::SubmitJobR
     build_world(scene);  // the checks that need the placed grains (time_step)
     taps = scene.protocol.taps;
     scene_name = scene.name;
+    seed = scene.seed;
   } catch (const SceneError& e) {
     context->AddTrailingMetadata("field", e.field());
     return {StatusCode::INVALID_ARGUMENT, e.what()};
@@ -280,7 +272,9 @@ Status JobsService::SubmitJob(grpc::ServerContext* context, const v1::SubmitJobR
              request->request_id(),
              request->priority(),
              {request->labels().begin(), request->labels().end()},
-             taps};
+             taps,
+             version_string(),
+             seed};
   std::lock_guard lock(submit_mutex_);
   if (c_.queue.full()) {
     return {StatusCode::RESOURCE_EXHAUSTED,

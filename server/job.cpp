@@ -1,6 +1,7 @@
 #include "server/job.h"
 
 #include <array>
+#include <cstddef>
 
 namespace edwards::server {
 namespace {
@@ -13,7 +14,19 @@ constexpr std::array<std::pair<JobState, std::string_view>, 5> kNames{{
     {JobState::kCancelled, "CANCELLED"},
 }};
 
+constexpr std::size_t kMaxLabelLength = 63;
+
 }  // namespace
+
+bool valid_label_text(const std::string& s, bool allow_empty) {
+  if (s.size() > kMaxLabelLength || (s.empty() && !allow_empty)) return false;
+  for (const char ch : s) {
+    if (!((ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-')) {
+      return false;
+    }
+  }
+  return true;
+}
 
 std::string_view to_string(JobState state) {
   for (const auto& [s, name] : kNames) {

@@ -19,6 +19,10 @@ inline bool is_terminal(JobState s) {
   return s == JobState::kSucceeded || s == JobState::kFailed || s == JobState::kCancelled;
 }
 
+// Label keys and values as in Google Cloud: up to 63 lowercase letters, digits, '_' and '-'
+// (which also keeps them safe inside the store's JSON paths); keys are not empty.
+bool valid_label_text(const std::string& s, bool allow_empty);
+
 // Statistics of the phi series stored so far (textbook 95 % intervals; 0 below two taps).
 struct JobSummary {
   std::int32_t n = 0;
@@ -46,6 +50,8 @@ struct JobRecord {
   std::int32_t taps_total = 0;
   std::int32_t taps_done = 0;
   JobSummary summary;
+  std::string code_version;  // edwards version_string() that ran it; empty before schema 3
+  std::uint64_t seed = 1;    // the scene's seed
 };
 
 }  // namespace edwards::server

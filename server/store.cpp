@@ -85,10 +85,17 @@ CREATE TABLE analysis_cache (
 );
 )sql";
 
+// Version 3: each job's code version and seed, so jobs merged from run files (which carry
+// their own) and jobs run here are told apart the same way.
+constexpr const char* kSchemaV3 = R"sql(
+ALTER TABLE jobs ADD COLUMN code_version TEXT NOT NULL DEFAULT '';
+ALTER TABLE jobs ADD COLUMN seed INTEGER NOT NULL DEFAULT 1;
+)sql";
+
 constexpr const char* kJobColumns =
     "j.id, j.name, j.state, j.scene_json, j.request_id, j.priority, j.labels, j.created_ms, "
     "j.started_ms, j.finished_ms, j.error_message, j.taps_total, j.taps_done, s.n, s.mean, "
-    "s.std, s.mean_lo, s.mean_hi, s.std_lo, s.std_hi, s.last_phi";
+    "s.std, s.mean_lo, s.mean_hi, s.std_lo, s.std_hi, s.last_phi, j.code_version, j.seed";
 constexpr const char* kJobFrom = " FROM jobs j LEFT JOIN job_summaries s ON s.job_id = j.id";
 
 constexpr const char* kTapColumns =
@@ -104,6 +111,28 @@ std::int64_t now_ms() {
 std::int64_t pragma_int(sqlite::Database& db, const char* pragma) {
   sqlite::Statement s = db.prepare(std::string("PRAGMA ") + pragma);
   return s.step() ? s.column_int64(0) : 0;
+}
+
+// The seed a scene JSON asks for: its "seed", else the default 1 (shared/interfaces.md).
+std::uint64_t seed_of(const std::string& scene_json) {
+  const nlohmann::json j = nlohmann::json::parse(scene_json, nullptr, false);
+  if (j.is_object() && j.contains("seed") && j["seed"].is_number_unsigned()) {
+    return j["seed"].get<std::uint64_t>();
+  }
+  return 1;
+}
+
+// Jobs stored before version 3 get the seed of their scene; their code version is unknown.
+void fill_seeds(sqlite::Database& db) {
+  std::vector<std::pair<std::int64_t, std::uint64_t>> seeds;
+  {
+    sqlite::Statement s = db.prepare("SELECT id, scene_json FROM jobs");
+    while (s.step()) seeds.emplace_back(s.column_int64(0), seed_of(s.column_text(1)));
+  }
+  sqlite::Statement update = db.prepare("UPDATE jobs SET seed = ?2 WHERE id = ?1");
+  for (const auto& [id, seed] : seeds) {
+    update.bind_int64(1, id).bind_int64(2, static_cast<std::int64_t>(seed)).run();
+  }
 }
 
 // Brings the schema from `version` to Store::kSchemaVersion, one step per version, each in
@@ -133,6 +162,13 @@ void migrate(sqlite::Database& db, const std::string& path) {
   if (version < 2) {
     sqlite::Transaction t(db);
     db.exec(std::string(kSchemaV2) + "PRAGMA user_version = 2;");
+    t.commit();
+  }
+  if (version < 3) {
+    sqlite::Transaction t(db);
+    db.exec(kSchemaV3);
+    fill_seeds(db);
+    db.exec("PRAGMA user_version = 3;");
     t.commit();
   }
 }
@@ -171,6 +207,8 @@ JobRecord read_job(const sqlite::Statement& s) {
     j.summary.std_hi = column_or_zero(s, 19);
     j.summary.last_phi = column_or_zero(s, 20);
   }
+  j.code_version = s.column_text(21);
+  j.seed = static_cast<std::uint64_t>(s.column_int64(22));
   return j;
 }
 
@@ -189,35 +227,74 @@ sqlite::Database Store::reader() const {
   return db;
 }
 
+std::optional<std::int64_t> Store::id_of_request(const std::string& request_id) {
+  if (request_id.empty()) return std::nullopt;
+  sqlite::Statement s = writer_.prepare("SELECT id FROM jobs WHERE request_id = ?1");
+  s.bind_text(1, request_id);
+  if (!s.step()) return std::nullopt;
+  return s.column_int64(0);
+}
+
+std::int64_t Store::insert_job_row(const NewJob& job, JobState state, std::int64_t created_ms) {
+  nlohmann::json labels = nlohmann::json::object();
+  for (const auto& [k, v] : job.labels) labels[k] = v;
+  sqlite::Statement s = writer_.prepare(
+      "INSERT INTO jobs (name, state, scene_json, request_id, priority, labels, created_ms, "
+      "taps_total, code_version, seed) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
+  s.bind_text(1, job.name).bind_text(2, to_string(state)).bind_text(3, job.scene_json);
+  if (job.request_id.empty()) {
+    s.bind_null(4);
+  } else {
+    s.bind_text(4, job.request_id);
+  }
+  s.bind_int64(5, job.priority)
+      .bind_text(6, labels.dump())
+      .bind_int64(7, created_ms)
+      .bind_int64(8, job.taps_total)
+      .bind_text(9, job.code_version)
+      .bind_int64(10, static_cast<std::int64_t>(job.seed))
+      .run();
+  return sqlite3_last_insert_rowid(writer_.get());
+}
+
 std::pair<JobRecord, bool> Store::insert_job(const NewJob& job) {
   std::int64_t id = 0;
   bool inserted = false;
   {
     std::lock_guard lock(write_mutex_);
     sqlite::Transaction t(writer_);
-    if (!job.request_id.empty()) {
-      sqlite::Statement s = writer_.prepare("SELECT id FROM jobs WHERE request_id = ?1");
-      s.bind_text(1, job.request_id);
-      if (s.step()) id = s.column_int64(0);
+    if (const auto existing = id_of_request(job.request_id)) {
+      id = *existing;
+    } else {
+      id = insert_job_row(job, JobState::kQueued, now_ms());
+      inserted = true;
     }
-    if (id == 0) {
-      nlohmann::json labels = nlohmann::json::object();
-      for (const auto& [k, v] : job.labels) labels[k] = v;
-      sqlite::Statement s = writer_.prepare(
-          "INSERT INTO jobs (name, state, scene_json, request_id, priority, labels, created_ms, "
-          "taps_total) VALUES (?1, 'QUEUED', ?2, ?3, ?4, ?5, ?6, ?7)");
-      s.bind_text(1, job.name).bind_text(2, job.scene_json);
-      if (job.request_id.empty()) {
-        s.bind_null(3);
+    t.commit();
+  }
+  return {*this->job(id), inserted};
+}
+
+std::pair<JobRecord, bool> Store::import_job(const EndedJob& ended) {
+  std::int64_t id = 0;
+  bool inserted = false;
+  {
+    std::lock_guard lock(write_mutex_);
+    sqlite::Transaction t(writer_);
+    if (const auto existing = id_of_request(ended.job.request_id)) {
+      id = *existing;
+    } else {
+      id = insert_job_row(ended.job, ended.state, ended.created_ms);
+      sqlite::Statement times = writer_.prepare(
+          "UPDATE jobs SET started_ms = ?2, finished_ms = ?3, error_message = ?4 WHERE id = ?1");
+      times.bind_int64(1, id).bind_int64(2, ended.started_ms);
+      if (ended.finished_ms != 0) {
+        times.bind_int64(3, ended.finished_ms);
       } else {
-        s.bind_text(3, job.request_id);
+        times.bind_null(3);
       }
-      s.bind_int64(4, job.priority)
-          .bind_text(5, labels.dump())
-          .bind_int64(6, now_ms())
-          .bind_int64(7, job.taps_total)
-          .run();
-      id = sqlite3_last_insert_rowid(writer_.get());
+      times.bind_text(4, ended.error_message).run();
+      for (const TapRecord& tap : ended.taps) insert_tap(id, tap);
+      update_summary(id);
       inserted = true;
     }
     t.commit();
@@ -374,9 +451,7 @@ void Store::update_summary(std::int64_t id) {
       .run();
 }
 
-void Store::append_tap(std::int64_t id, const TapRecord& tap) {
-  std::lock_guard lock(write_mutex_);
-  sqlite::Transaction t(writer_);
+void Store::insert_tap(std::int64_t id, const TapRecord& tap) {
   sqlite::Statement s = writer_.prepare(std::string("INSERT INTO taps (job_id, ") + kTapColumns +
                                         ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
                                         "?11, ?12, ?13, ?14, ?15)");
@@ -403,6 +478,12 @@ void Store::append_tap(std::int64_t id, const TapRecord& tap) {
       .bind_int64(14, static_cast<std::int64_t>(tap.steps))
       .bind_double(15, tap.relaxation_time)
       .run();
+}
+
+void Store::append_tap(std::int64_t id, const TapRecord& tap) {
+  std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  insert_tap(id, tap);
   update_summary(id);
   t.commit();
 }

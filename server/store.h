@@ -21,6 +21,20 @@ struct NewJob {
   std::int32_t priority = 0;
   std::map<std::string, std::string> labels;
   std::int32_t taps_total = 0;
+  std::string code_version;  // the edwards that runs (or ran) it
+  std::uint64_t seed = 1;    // the scene's seed
+};
+
+// A job that ran elsewhere (the run file of `edwards task` or `edwards run --out`), stored
+// whole by Store::import_job.
+struct EndedJob {
+  NewJob job;
+  JobState state = JobState::kSucceeded;
+  std::string error_message;
+  std::int64_t created_ms = 0;
+  std::int64_t started_ms = 0;
+  std::int64_t finished_ms = 0;  // 0: not known
+  std::vector<TapRecord> taps;
 };
 
 struct JobFilter {
@@ -35,10 +49,12 @@ struct JobFilter {
 // writer connection under `write_mutex_`; reads open their own read-only connection, which WAL
 // lets run beside the writer. Thread-safe.
 //
-// Schema (user_version 2; version 1 lacked analysis_cache):
+// Schema (user_version 3; version 2 lacked jobs.code_version and jobs.seed, version 1 also
+// analysis_cache):
 //   jobs(id INTEGER PRIMARY KEY, name, state, scene_json, request_id UNIQUE (NULL: none),
 //        priority, labels JSON object, created_ms, started_ms, finished_ms, error_message,
-//        taps_total, taps_done)
+//        taps_total, taps_done, code_version ('' for jobs older than version 3),
+//        seed (uint64 as its int64 bit pattern))
 //   taps(job_id, tap, phi, phi_left, phi_right, kinetic_energy, at_rest, sxx, sxy, syx, syy,
 //        segregation JSON, time, steps, relaxation_time; PRIMARY KEY (job_id, tap))
 //   checkpoints(job_id, tap, blob, created_ms; PRIMARY KEY (job_id, tap)): the newest 2
@@ -46,7 +62,7 @@ struct JobFilter {
 //   analysis_cache(key TEXT PRIMARY KEY, json, created_ms): the newest kAnalysesKept
 class Store {
  public:
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
   // 'EDWS': an edwardsd database (a run file is 'EDWD').
   static constexpr std::int32_t kApplicationId = 0x45445753;
   static constexpr int kCheckpointsKept = 2;
@@ -61,6 +77,10 @@ class Store {
   // Inserts a QUEUED job. With a request_id that is already stored, inserts nothing and
   // returns that job; `.second` says whether the job is new.
   std::pair<JobRecord, bool> insert_job(const NewJob& job);
+  // Stores an ended job with all its taps and their summary in one transaction: all of it or,
+  // on an error, nothing. With a request_id already stored, stores nothing and returns that
+  // job; `.second` says whether the job is new.
+  std::pair<JobRecord, bool> import_job(const EndedJob& job);
   std::optional<JobRecord> job(std::int64_t id) const;
   // Jobs with id > after_id in id order (submission order), at most `limit`.
   std::vector<JobRecord> list_jobs(const JobFilter& filter, std::int64_t after_id, int limit) const;
@@ -96,7 +116,12 @@ class Store {
 
  private:
   sqlite::Database reader() const;
-  void update_summary(std::int64_t id);  // caller holds write_mutex_ inside a transaction
+  // The helpers below write with the writer connection: the caller holds write_mutex_ inside a
+  // transaction.
+  std::optional<std::int64_t> id_of_request(const std::string& request_id);
+  std::int64_t insert_job_row(const NewJob& job, JobState state, std::int64_t created_ms);
+  void insert_tap(std::int64_t id, const TapRecord& tap);
+  void update_summary(std::int64_t id);
 
   std::string path_;
   std::mutex write_mutex_;

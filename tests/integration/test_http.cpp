@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "engine/version.h"
 #include "server_process.h"
 #include "tests/unit/temp_dir.h"
 
@@ -75,6 +76,8 @@ TEST_F(HttpTest, SubmitGetListTapsAndAnalysisAsJson) {
   EXPECT_EQ(job["labels"]["sweep"], "a");
   EXPECT_EQ(job["taps_done"], 0);  // primitive fields are printed even when 0
   EXPECT_EQ(job["error_message"], "");
+  EXPECT_EQ(job["code_version"], version_string());
+  EXPECT_EQ(job["seed"], "11");  // uint64: a string in protobuf's JSON mapping
   // A retried POST with the same request_id: the same job.
   EXPECT_EQ(body(c.Post("/v1/jobs?request_id=h1", scene, "application/json"))["id"], id);
 

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "engine/experiment/tap_csv.h"
+#include "engine/version.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "server_process.h"
 #include "storage/sqlite.h"
@@ -81,6 +82,8 @@ TEST_F(ServerTest, SubmitWatchAndGetTheTapsOfEdwardsRun) {
   EXPECT_EQ(job.state(), v1::Job::QUEUED);
   EXPECT_EQ(job.taps_total(), kTaps);
   EXPECT_EQ(job.scene_name(), "server-test");
+  EXPECT_EQ(job.code_version(), version_string());
+  EXPECT_EQ(job.seed(), 11u);  // scenes/small/negative-g.json's
 
   const test_support::WatchResult watch = test_support::watch_to_end(*jobs, job.name());
   ASSERT_TRUE(watch.status.ok()) << watch.status.error_message();

@@ -13,7 +13,7 @@ namespace {
 using test_support::TempDir;
 
 NewJob new_job(const std::string& request_id = "", std::int32_t priority = 0) {
-  return NewJob{"scene", "{}", request_id, priority, {{"sweep", "a"}}, 10};
+  return NewJob{"scene", "{}", request_id, priority, {{"sweep", "a"}}, 10, "v", 7};
 }
 
 TapRecord tap(std::int32_t n, double phi) {
@@ -54,9 +54,11 @@ TEST(Store, MigratesAVersion1Database) {
     Store store(path);
     id = store.insert_job(new_job("kept")).first.id;
   }
-  {  // What version 1 looked like: no analysis cache.
+  {  // What version 1 looked like: no analysis cache, no code version or seed.
     sqlite::Database db(path, SQLITE_OPEN_READWRITE);
-    db.exec("DROP TABLE analysis_cache; PRAGMA user_version = 1;");
+    db.exec(
+        "DROP TABLE analysis_cache; ALTER TABLE jobs DROP COLUMN code_version; "
+        "ALTER TABLE jobs DROP COLUMN seed; PRAGMA user_version = 1;");
   }
   Store store(path);
   EXPECT_EQ(store.job(id)->request_id, "kept");
@@ -66,7 +68,42 @@ TEST(Store, MigratesAVersion1Database) {
   sqlite::Database db(path, SQLITE_OPEN_READONLY);
   sqlite::Statement v = db.prepare("PRAGMA user_version");
   ASSERT_TRUE(v.step());
-  EXPECT_EQ(v.column_int64(0), 2);
+  EXPECT_EQ(v.column_int64(0), Store::kSchemaVersion);
+}
+
+TEST(Store, MigratesAVersion2DatabaseGivingEachJobItsSeed) {
+  TempDir dir;
+  const std::string path = dir.file("s.sqlite");
+  std::int64_t seeded = 0;
+  std::int64_t unseeded = 0;
+  {
+    Store store(path);
+    NewJob job = new_job();
+    job.scene_json = R"({"name": "a", "seed": 18446744073709551615})";
+    seeded = store.insert_job(job).first.id;
+    job.scene_json = R"({"name": "b"})";
+    unseeded = store.insert_job(job).first.id;
+  }
+  {  // What version 2 looked like: jobs without code_version and seed.
+    sqlite::Database db(path, SQLITE_OPEN_READWRITE);
+    db.exec(
+        "ALTER TABLE jobs DROP COLUMN code_version; ALTER TABLE jobs DROP COLUMN seed; "
+        "PRAGMA user_version = 2;");
+  }
+  Store store(path);
+  EXPECT_EQ(store.job(seeded)->seed, 18446744073709551615ull);
+  EXPECT_EQ(store.job(unseeded)->seed, 1u);        // the default seed
+  EXPECT_EQ(store.job(seeded)->code_version, "");  // not recorded before version 3
+  NewJob later = new_job();
+  later.code_version = "0.1.0+abc";
+  later.seed = 5;
+  const JobRecord j = store.insert_job(later).first;
+  EXPECT_EQ(j.code_version, "0.1.0+abc");
+  EXPECT_EQ(j.seed, 5u);
+  sqlite::Database db(path, SQLITE_OPEN_READONLY);
+  sqlite::Statement v = db.prepare("PRAGMA user_version");
+  ASSERT_TRUE(v.step());
+  EXPECT_EQ(v.column_int64(0), 3);
 }
 
 TEST(Store, RefusesAForeignOrNewerDatabase) {
