@@ -9,5 +9,7 @@ void add_run_command(CLI::App& app);
 void add_convergence_command(CLI::App& app);
 // submit, status, watch, list, cancel, taps: jobs on edwardsd.
 void add_job_commands(CLI::App& app);
+// task, emit, merge: sweeps on a cluster scheduler (docs/cluster.md).
+void add_task_command(CLI::App& app);
 
 }  // namespace edwards::cli

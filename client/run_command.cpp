@@ -1,5 +1,7 @@
 // `edwards run SCENE` and `edwards run --resume RUN.sqlite`: runs a scene locally;
 // `edwards snapshot`: writes a configuration as VTK PolyData.
+#include "client/run_command.h"
+
 #include <unistd.h>
 
 #include <atomic>
@@ -38,16 +40,6 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
-
-struct RunArgs {
-  std::string scene_path;
-  std::string resume_path;
-  std::string out_path;
-  std::string csv_path;
-  std::string trace_path;
-  std::string snapshot_path;
-  int trace_every = 100;
-};
 
 // Progress of a plain integration on stderr: a rewritten line on a terminal, a line every 10 %
 // otherwise.
@@ -241,7 +233,9 @@ int run_tapping_scene(const Scene& scene, World& world, TappingRun& run, RunFile
   return 0;
 }
 
-int run(const RunArgs& args) {
+}  // namespace
+
+int run_locally(const RunArgs& args) {
   const std::string& source = args.resume_path.empty() ? args.scene_path : args.resume_path;
   try {
     std::signal(SIGINT, on_signal);
@@ -261,7 +255,8 @@ int run(const RunArgs& args) {
                    run.taps_done(), scene.protocol.taps);
       return run_tapping_scene(scene, world, run, &run_file, args);
     }
-    const Scene scene = load_scene_file(args.scene_path);
+    const Scene scene =
+        args.scene.is_null() ? load_scene_file(args.scene_path) : parse_scene(args.scene);
     World world = build_world(scene);
     if (scene.protocol.kind == ProtocolKind::kNone) return run_plain_scene(scene, world, args);
     std::optional<RunFile> run_file;
@@ -281,6 +276,8 @@ int run(const RunArgs& args) {
     return 1;
   }
 }
+
+namespace {
 
 struct SnapshotArgs {
   std::string input;
@@ -340,7 +337,7 @@ void add_run_command(CLI::App& app) {
     if (args->scene_path.empty() && args->resume_path.empty()) {
       throw CLI::RequiredError("scene or --resume");
     }
-    throw CLI::RuntimeError(run(*args));
+    throw CLI::RuntimeError(run_locally(*args));
   });
 
   auto snap = std::make_shared<SnapshotArgs>();

@@ -614,11 +614,10 @@ json parse_without_duplicate_keys(const std::string& text, const std::string& pa
 
 }  // namespace
 
-Scene load_scene_file(const std::string& path) {
+json load_json_file(const std::string& path) {
   const std::string text = read_file_text(path);
-  json j;
   try {
-    j = parse_without_duplicate_keys(text, path);
+    return parse_without_duplicate_keys(text, path);
   } catch (const json::parse_error& e) {
     fail("", path + ": JSON syntax error at byte " + std::to_string(e.byte) + ": " +
                  without_exception_tag(e.what()));
@@ -626,8 +625,9 @@ Scene load_scene_file(const std::string& path) {
     // E.g. a number beyond the range of a double ("1e400").
     fail("", path + ": " + without_exception_tag(e.what()));
   }
-  return parse_scene(j);
 }
+
+Scene load_scene_file(const std::string& path) { return parse_scene(load_json_file(path)); }
 
 int total_grain_count(const Scene& scene) {
   std::int64_t total = static_cast<std::int64_t>(scene.bodies.size());

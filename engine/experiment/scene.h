@@ -125,6 +125,9 @@ Scene parse_scene(const nlohmann::json& j);
 
 // Reads a scene file: JSON syntax errors become SceneError with field "" and the position.
 Scene load_scene_file(const std::string& path);
+// The JSON of a scene or sweep file, read as strictly as load_scene_file reads it (size limit,
+// duplicate keys refused, errors as SceneError with field ""), not yet validated.
+nlohmann::json load_json_file(const std::string& path);
 
 // Upper limit on total_grain_count; larger scenes are refused.
 inline constexpr int kMaxSceneGrains = 1'000'000;

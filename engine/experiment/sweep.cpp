@@ -93,4 +93,9 @@ std::vector<json> expand_sweep(const json& sweep_file) {
   return scenes;
 }
 
+std::vector<json> sweep_points(const json& file) {
+  if (is_sweep(file)) return expand_sweep(file);
+  return {file};
+}
+
 }  // namespace edwards

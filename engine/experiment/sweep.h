@@ -21,4 +21,8 @@ inline constexpr std::size_t kMaxSweepScenes = 10000;
 // "base", "sweep" or "sweep.KEY". The scenes are not validated here: parse_scene does that.
 std::vector<nlohmann::json> expand_sweep(const nlohmann::json& sweep_file);
 
+// The scenes of a sweep file, or a scene file as the sweep of one scene (itself): what the
+// tasks of a cluster job array run, point i by task i.
+std::vector<nlohmann::json> sweep_points(const nlohmann::json& file);
+
 }  // namespace edwards

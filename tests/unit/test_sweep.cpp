@@ -33,6 +33,13 @@ TEST(Sweep, ExpandsTheCartesianProductAndNamesEachScene) {
   EXPECT_FALSE(is_sweep(file["base"]));
 }
 
+TEST(Sweep, PointsAreTheScenesOfASweepOrTheSceneItself) {
+  const json scene = {{"name", "pile"}, {"protocol", {{"pulse_accel", 1}}}};
+  const json file = {{"base", scene}, {"sweep", {{"protocol.pulse_accel", {6, 8}}}}};
+  EXPECT_EQ(sweep_points(file), expand_sweep(file));
+  EXPECT_EQ(sweep_points(scene), std::vector<json>{scene});  // a sweep of one
+}
+
 TEST(Sweep, RefusesMalformedFilesNamingTheKey) {
   const json base = {{"protocol", {{"taps", 1}}}};
   EXPECT_EQ(field_of({{"sweep", {{"seed", {1}}}}}), "base");
