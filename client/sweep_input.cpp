@@ -19,6 +19,8 @@ SweepInput read_sweep(const std::string& path) {
   in.path = path;
   in.file = load_json_file(path);
   in.points = sweep_points(in.file);
+  const nlohmann::json& base = is_sweep(in.file) ? in.file["base"] : in.file;
+  in.base_name = base.value("name", "scene");
   for (std::size_t i = 0; i < in.points.size(); ++i) {
     Scene scene;
     try {

@@ -11,6 +11,7 @@ namespace edwards::cli {
 struct SweepInput {
   std::string path;
   nlohmann::json file;                 // as read
+  std::string base_name;               // the name of the sweep's base scene (or the scene's)
   std::vector<nlohmann::json> points;  // sweep_points(file)
 };
 
