@@ -12,5 +12,6 @@ void add_job_commands(CLI::App& app);
 // task, emit, merge: sweeps on a cluster scheduler (docs/cluster.md).
 void add_task_command(CLI::App& app);
 void add_emit_command(CLI::App& app);
+void add_merge_command(CLI::App& app);
 
 }  // namespace edwards::cli

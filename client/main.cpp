@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   edwards::cli::add_job_commands(app);
   edwards::cli::add_task_command(app);
   edwards::cli::add_emit_command(app);
+  edwards::cli::add_merge_command(app);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }

@@ -241,6 +241,12 @@ std::optional<std::pair<std::int32_t, std::string>> RunFile::last_checkpoint() c
   return std::pair{static_cast<std::int32_t>(s.column_int64(0)), s.column_blob(1)};
 }
 
+std::optional<std::string> RunFile::last_checkpoint_at() const {
+  sqlite::Statement s = query("SELECT created_at FROM checkpoints ORDER BY tap DESC LIMIT 1");
+  if (!s.step()) return std::nullopt;
+  return s.column_text(0);
+}
+
 void RunFile::truncate_taps_after(std::int32_t tap) {
   sqlite::Transaction t(db_);
   db_.prepare("DELETE FROM taps WHERE tap > ?1").bind_int64(1, tap).run();

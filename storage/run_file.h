@@ -65,6 +65,8 @@ class RunFile : public TapSink {
   std::vector<TapRecord> taps() const;
   // The newest checkpoint: the tap after which it was taken and its blob.
   std::optional<std::pair<std::int32_t, std::string>> last_checkpoint() const;
+  // When the newest checkpoint was written (ISO 8601, UTC): for a finished run, its end.
+  std::optional<std::string> last_checkpoint_at() const;
   // Deletes taps (and checkpoints) after `tap`: a run resumed from the checkpoint of tap
   // `tap` measures them again.
   void truncate_taps_after(std::int32_t tap);
