@@ -117,6 +117,11 @@ int run_task(const TaskArgs& args) {
     lock_task(stem + ".lock", index.value);
     std::fprintf(stderr, "edwards: task %zu of %zu (%s, %s) -> %s\n", index.value, n, name.c_str(),
                  index.source.c_str(), path.c_str());
+    if (RunFile::is_unborn(path)) {
+      std::fprintf(stderr, "edwards: %s was left empty by a start killed at once; starting over\n",
+                   path.c_str());
+      RunFile::remove(path);
+    }
     RunArgs run;
     if (!std::filesystem::exists(path)) {
       run.scene_path = args.sweep + " point " + std::to_string(index.value);

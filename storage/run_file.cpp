@@ -182,6 +182,22 @@ RunFile RunFile::open(const std::string& path) {
   return RunFile(std::move(db));
 }
 
+bool RunFile::is_unborn(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
+  if (std::filesystem::file_size(path, ec) == 0 && !ec) return true;
+  try {
+    sqlite::Database db(path, SQLITE_OPEN_READONLY);
+    sqlite::Statement tables = db.prepare("SELECT count(*) FROM sqlite_schema");
+    return tables.step() && tables.column_int64(0) == 0 &&
+           pragma_int(db, "application_id") == 0;
+  } catch (const sqlite::Error&) {
+    return false;  // not SQLite, or unreadable: not ours to replace
+  }
+}
+
+void RunFile::remove(const std::string& path) { remove_run_files(path); }
+
 nlohmann::json RunFile::scene() const {
   sqlite::Statement s = query("SELECT scene FROM run WHERE id = 1");
   s.step();

@@ -43,6 +43,12 @@ class RunFile : public TapSink {
   // Opens an existing run file for reading or resuming; checks that it is an edwards run file
   // of a schema version this build reads.
   static RunFile open(const std::string& path);
+  // Whether `path` is what a create() killed before its first commit leaves: an empty file, or
+  // an SQLite database without tables. It holds no run; whoever owns the path (a task under its
+  // lock) may remove it and create the run again.
+  static bool is_unborn(const std::string& path);
+  // Deletes the file with its -wal and -shm.
+  static void remove(const std::string& path);
 
   RunFile(RunFile&&) noexcept = default;
   RunFile& operator=(RunFile&&) noexcept = default;

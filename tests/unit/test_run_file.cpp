@@ -221,6 +221,34 @@ TEST(RunFile, OpeningAMissingGarbageOrForeignFileGivesAClearError) {
   EXPECT_NE(e.find("schema version 2"), std::string::npos) << e;
 }
 
+TEST(RunFile, OnlyAnEmptyFileOrDatabaseIsUnborn) {
+  TempDir dir;
+  const std::string empty = dir.file("empty.sqlite");
+  std::ofstream(empty).close();
+  EXPECT_TRUE(RunFile::is_unborn(empty));
+  const std::string no_tables = dir.file("no-tables.sqlite");
+  {  // What create() leaves when killed after setting WAL, before its first commit.
+    sqlite::Database db(no_tables, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    db.exec("PRAGMA journal_mode = WAL");
+  }
+  EXPECT_TRUE(RunFile::is_unborn(no_tables));
+  RunFile::remove(no_tables);
+  EXPECT_FALSE(std::filesystem::exists(no_tables));
+
+  const std::string run = dir.file("run.sqlite");
+  (void)RunFile::create(run, a_scene(), 1, "v");
+  EXPECT_FALSE(RunFile::is_unborn(run));
+  const std::string foreign = dir.file("foreign.sqlite");
+  {
+    sqlite::Database db(foreign, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    db.exec("CREATE TABLE t (x)");
+  }
+  EXPECT_FALSE(RunFile::is_unborn(foreign));
+  std::ofstream(dir.file("text.sqlite")) << "precious\n";
+  EXPECT_FALSE(RunFile::is_unborn(dir.file("text.sqlite")));
+  EXPECT_FALSE(RunFile::is_unborn(dir.file("missing.sqlite")));
+}
+
 TEST(RunFile, SchemaIsWalWithVersionOne) {
   TempDir dir;
   (void)RunFile::create(dir.file("run.sqlite"), a_scene(), 1, "v");
