@@ -61,7 +61,9 @@ void add_merge_command(CLI::App& app) {
       "Import run files (edwards task, edwards run --out) into an edwardsd database as "
       "ended jobs; a file merged before is not imported again");
   cmd->add_option("--db", args->db, "edwardsd database (created if absent)")->required();
-  cmd->add_option("--label", args->labels, "KEY=VALUE added to every merged job (repeatable)");
+  // One value per --label, so that the files may follow it.
+  cmd->add_option("--label", args->labels, "KEY=VALUE added to every merged job (repeatable)")
+      ->allow_extra_args(false);
   cmd->add_option("files", args->files, "Run files, e.g. DIR/tasks/task-*.sqlite")->required();
   cmd->callback([args] { throw CLI::RuntimeError(merge(*args)); });
 }

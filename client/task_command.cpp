@@ -115,18 +115,21 @@ int run_task(const TaskArgs& args) {
   try {
     std::filesystem::create_directories(args.out_dir);
     lock_task(stem + ".lock", index.value);
-    std::fprintf(stderr, "edwards: task %zu of %zu (%s, %s) -> %s\n", index.value, n, name.c_str(),
-                 index.source.c_str(), path.c_str());
     if (RunFile::is_unborn(path)) {
       std::fprintf(stderr, "edwards: %s was left empty by a start killed at once; starting over\n",
                    path.c_str());
       RunFile::remove(path);
     }
+    const auto announce = [&] {
+      std::fprintf(stderr, "edwards: task %zu of %zu (%s, %s) -> %s\n", index.value, n,
+                   name.c_str(), index.source.c_str(), path.c_str());
+    };
     RunArgs run;
     if (!std::filesystem::exists(path)) {
       run.scene_path = args.sweep + " point " + std::to_string(index.value);
       run.scene = point;
       run.out_path = path;
+      announce();
       return run_locally(run);
     }
     // Run again (a requeue, a retry): finish the file, never start it over.
@@ -152,6 +155,7 @@ int run_task(const TaskArgs& args) {
       }
     }
     run.resume_path = path;
+    announce();
     return run_locally(run);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "edwards: task %zu: %s\n", index.value, e.what());
