@@ -70,6 +70,13 @@ void lock_task(const std::string& lock_path, std::size_t index) {
   const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot open " + lock_path + ": " + std::strerror(errno));
   if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return;
+  if (errno == ENOSYS || errno == ENOLCK || errno == EOPNOTSUPP) {
+    // Some cluster file systems (Lustre without -o flock) have no locks: a scheduler runs a
+    // task once at a time anyway, so go on, but say so.
+    std::fprintf(stderr, "edwards: note: %s cannot be locked here (%s); going on without it\n",
+                 lock_path.c_str(), std::strerror(errno));
+    return;
+  }
   if (errno != EWOULDBLOCK) {
     throw std::runtime_error("cannot lock " + lock_path + ": " + std::strerror(errno));
   }

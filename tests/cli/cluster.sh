@@ -132,6 +132,12 @@ grep -q "starting over" task2.log || fail "task 2 did not replace the empty file
 # A finished task run again (a retry) recomputes nothing.
 SLURM_ARRAY_TASK_ID=0 bash "$script" > task0-again.log 2>&1 || fail "task 0 again"
 grep -q "already finished: 20 taps" task0-again.log || fail "task 0 again: $(cat task0-again.log)"
+# Two processes never run one task: the second waits for the first's lock, then finds it done.
+flock array/tasks/task-0.lock sleep 1 &
+sleep 0.3
+SLURM_ARRAY_TASK_ID=0 bash "$script" > task0-locked.log 2>&1 || fail "task 0 behind a lock"
+grep -q "running in another process" task0-locked.log && grep -q "already finished" task0-locked.log ||
+  fail "task 0 behind a lock: $(cat task0-locked.log)"
 for i in 0 1 2; do
   [ "$(sqlite3 "array/tasks/task-$i.sqlite" 'select status, count(*) from run, taps')" = \
     "finished|20" ] || fail "task $i: not 20 taps, finished"
