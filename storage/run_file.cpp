@@ -189,8 +189,7 @@ bool RunFile::is_unborn(const std::string& path) {
   try {
     sqlite::Database db(path, SQLITE_OPEN_READONLY);
     sqlite::Statement tables = db.prepare("SELECT count(*) FROM sqlite_schema");
-    return tables.step() && tables.column_int64(0) == 0 &&
-           pragma_int(db, "application_id") == 0;
+    return tables.step() && tables.column_int64(0) == 0 && pragma_int(db, "application_id") == 0;
   } catch (const sqlite::Error&) {
     return false;  // not SQLite, or unreadable: not ours to replace
   }
