@@ -114,7 +114,7 @@ for _ in $(seq 1 1200); do
   [ "$(taps_in array/tasks/task-1.sqlite)" -ge 3 ] && break
   sleep 0.1
 done
-kill -9 $p1
+kill -9 $p1 2>/dev/null || true  # dead already: the status check below says so
 wait $p1 2>/dev/null || true
 [ "$(sqlite3 array/tasks/task-1.sqlite 'select status from run')" = running ] ||
   fail "task 1 was not killed mid-run: $(cat task1.log)"
