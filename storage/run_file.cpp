@@ -182,6 +182,21 @@ RunFile RunFile::open(const std::string& path) {
   return RunFile(std::move(db));
 }
 
+bool RunFile::is_unborn(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
+  if (std::filesystem::file_size(path, ec) == 0 && !ec) return true;
+  try {
+    sqlite::Database db(path, SQLITE_OPEN_READONLY);
+    sqlite::Statement tables = db.prepare("SELECT count(*) FROM sqlite_schema");
+    return tables.step() && tables.column_int64(0) == 0 && pragma_int(db, "application_id") == 0;
+  } catch (const sqlite::Error&) {
+    return false;  // not SQLite, or unreadable: not ours to replace
+  }
+}
+
+void RunFile::remove(const std::string& path) { remove_run_files(path); }
+
 nlohmann::json RunFile::scene() const {
   sqlite::Statement s = query("SELECT scene FROM run WHERE id = 1");
   s.step();
@@ -239,6 +254,12 @@ std::optional<std::pair<std::int32_t, std::string>> RunFile::last_checkpoint() c
   sqlite::Statement s = query("SELECT tap, blob FROM checkpoints ORDER BY tap DESC LIMIT 1");
   if (!s.step()) return std::nullopt;
   return std::pair{static_cast<std::int32_t>(s.column_int64(0)), s.column_blob(1)};
+}
+
+std::optional<std::string> RunFile::last_checkpoint_at() const {
+  sqlite::Statement s = query("SELECT created_at FROM checkpoints ORDER BY tap DESC LIMIT 1");
+  if (!s.step()) return std::nullopt;
+  return s.column_text(0);
 }
 
 void RunFile::truncate_taps_after(std::int32_t tap) {
