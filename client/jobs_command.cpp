@@ -83,7 +83,8 @@ void add_submit(CLI::App& app) {
   cmd->add_option("SCENE", a->scene, "scene or sweep JSON file")->required();
   cmd->add_option("--request-id", a->request_id, "idempotency key: a retry returns the same job");
   cmd->add_option("--priority", a->priority, "higher runs first");
-  cmd->add_option("--label", a->labels, "KEY=VALUE (repeatable)");
+  // One value per --label, so that `--label k=v SCENE.json` leaves SCENE to the positional.
+  cmd->add_option("--label", a->labels, "KEY=VALUE (repeatable)")->allow_extra_args(false);
   cmd->callback([a] {
     const std::string text = read_scene_file(a->scene);
     // A sweep file becomes one job per scene; anything else goes to the server as it is

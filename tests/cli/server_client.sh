@@ -95,9 +95,10 @@ expect_error 1 "cannot reach edwardsd" "$bin/edwards" --server 127.0.0.1:1 statu
 python3 -c "
 import json; s = json.load(open('scene.json'))
 json.dump({'base': s, 'sweep': {'protocol.pulse_accel': [12, 15]}}, open('sweep.json', 'w'))"
-mapfile -t swept < <(e submit sweep.json)
+mapfile -t swept < <(e submit --label sweep=b --label demo sweep.json)  # options before SCENE
 [ "${#swept[@]}" -eq 2 ] || fail "sweep submit printed ${#swept[@]} ids"
 e watch "${swept[1]}" 2> /dev/null || fail "watch the sweep's second job"
+[ "$(e list --label sweep=b | wc -l)" -eq 2 ] || fail "labels of the sweep: $(e list --label sweep=b)"
 e status "${swept[1]}" | grep -q "small-negative-g-pulse_accel=15  SUCCEEDED" ||
   fail "sweep job name: $(e status "${swept[1]}")"
 e taps "${swept[1]}" --csv | cmp - ref.csv || fail "the pulse_accel=15 job differs from scene.json"
