@@ -10,9 +10,32 @@
 #include <utility>
 
 #include "engine/experiment/tap_csv.h"
+#include "server/string_stream.h"
 
 namespace edwards::server {
+
+// cpp-httplib's server with its one-request entry point (protected there) made callable, so
+// that a request can come from any Stream, not only from a socket.
+class GatewayServer : public httplib::Server {
+ public:
+  bool serve_one(httplib::Stream& stream, bool close_connection, bool& connection_closed) {
+    return process_request(stream, close_connection, connection_closed, nullptr);
+  }
+  std::size_t keep_alive_max_count() const { return keep_alive_max_count_; }
+};
+
 namespace {
+
+// Where the logger puts the responses of HttpGateway::serve (null outside serve(): the
+// connections of start() are not recorded).
+thread_local std::vector<HttpExchange>* t_exchanges = nullptr;
+
+struct Recording {
+  explicit Recording(std::vector<HttpExchange>& to) { t_exchanges = &to; }
+  ~Recording() { t_exchanges = nullptr; }
+  Recording(const Recording&) = delete;
+  Recording& operator=(const Recording&) = delete;
+};
 
 constexpr const char* kJson = "application/json";
 
@@ -121,8 +144,13 @@ HttpGateway::HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max
       results_(v1::Results::NewStub(channel)),
       health_(grpc::health::v1::Health::NewStub(channel)),
       metrics_(std::move(metrics)),
-      http_(std::make_unique<httplib::Server>()) {
+      http_(std::make_unique<GatewayServer>()) {
   http_->set_payload_max_length(max_body_bytes);
+  http_->set_logger([](const httplib::Request& req, const httplib::Response& res) {
+    if (t_exchanges == nullptr) return;
+    t_exchanges->push_back({req.method, req.path, res.status, res.get_header_value("Content-Type"),
+                            res.get_header_value("Content-Encoding"), res.body});
+  });
   add_routes();
 }
 
@@ -151,6 +179,18 @@ void HttpGateway::stop() {
   if (!thread_.joinable()) return;
   http_->stop();
   thread_.join();
+}
+
+std::vector<HttpExchange> HttpGateway::serve(std::string_view input) {
+  std::vector<HttpExchange> exchanges;
+  const Recording recording(exchanges);
+  StringStream stream(input);
+  const std::size_t max_requests = http_->keep_alive_max_count();
+  bool closed = false;
+  for (std::size_t i = 0; i < max_requests && !closed && stream.unread() > 0; ++i) {
+    if (!http_->serve_one(stream, i + 1 == max_requests, closed)) break;
+  }
+  return exchanges;
 }
 
 void HttpGateway::add_routes() {

@@ -6,16 +6,27 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <thread>
+#include <vector>
 
 #include "edwards/v1/edwards.grpc.pb.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 
-namespace httplib {
-class Server;
-}
-
 namespace edwards::server {
+
+class GatewayServer;
+
+// One response of HttpGateway::serve, as the logger of cpp-httplib sees it: after its range
+// and compression handling, so `body` is what went on the wire (none for HEAD).
+struct HttpExchange {
+  std::string method;  // of the request; empty when its request line did not parse
+  std::string path;
+  int status = 0;
+  std::string content_type;
+  std::string content_encoding;
+  std::string body;
+};
 
 // The HTTP JSON API of shared/interfaces.md, translated to the gRPC services through an
 // in-process channel (as grpc-gateway does): one implementation of every rule, status and
@@ -36,6 +47,12 @@ class HttpGateway {
   int start(const std::string& address);
   void stop();
 
+  // Requests handled without a socket, as one keep-alive connection would handle them:
+  // `input` is the bytes a client sends (requests in a row are served in turn, up to
+  // cpp-httplib's keep-alive limit). The same parser, limits, routes and error handler as
+  // the connections of start(). One exchange per response.
+  std::vector<HttpExchange> serve(std::string_view input);
+
  private:
   void add_routes();
 
@@ -43,7 +60,7 @@ class HttpGateway {
   std::unique_ptr<v1::Results::Stub> results_;
   std::unique_ptr<grpc::health::v1::Health::Stub> health_;
   std::function<std::string()> metrics_;
-  std::unique_ptr<httplib::Server> http_;
+  std::unique_ptr<GatewayServer> http_;
   std::thread thread_;
 };
 
