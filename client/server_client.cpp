@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "proto/metadata_text.h"
+
 namespace edwards::cli {
 namespace {
 
@@ -47,7 +49,13 @@ std::shared_ptr<grpc::Channel> server_channel() {
 }
 
 void authorize(grpc::ClientContext& context) {
-  if (!g_options.token.empty()) context.AddMetadata("authorization", "Bearer " + g_options.token);
+  if (g_options.token.empty()) return;
+  // gRPC aborts on metadata that is not printable ASCII, and no server token can be such.
+  if (!convert::is_metadata_text(g_options.token)) {
+    std::fprintf(stderr, "edwards: --token: not printable ASCII\n");
+    throw CLI::RuntimeError(2);
+  }
+  context.AddMetadata("authorization", "Bearer " + g_options.token);
 }
 
 void fail(const grpc::ClientContext& context, const grpc::Status& status) {
@@ -59,7 +67,7 @@ void fail(const grpc::ClientContext& context, const grpc::Status& status) {
   std::string field;
   const auto& md = context.GetServerTrailingMetadata();
   if (const auto it = md.find("field"); it != md.end()) {
-    field.assign(it->second.data(), it->second.size());
+    field = convert::from_metadata({it->second.data(), it->second.size()});
   }
   std::fprintf(stderr, "edwards: %s: %s%s\n", code_name(status.error_code()),
                status.error_message().c_str(),

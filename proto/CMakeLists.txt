@@ -31,3 +31,10 @@ edwards_generate(/usr/share/grpc-proto grpc/health/v1/health.proto)
 add_library(edwards_proto STATIC ${EDWARDS_PROTO_SOURCES})
 target_include_directories(edwards_proto SYSTEM PUBLIC ${EDWARDS_PROTO_OUT})
 target_link_libraries(edwards_proto PUBLIC gRPC::grpc++ protobuf::libprotobuf)
+
+# Hand-written conventions of the API shared by edwardsd and its clients (the generated code
+# stays alone in edwards_proto).
+add_library(edwards_proto_convert STATIC metadata_text.cpp)
+target_include_directories(edwards_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(edwards_proto_convert PUBLIC edwards_proto edwards_engine
+                      PRIVATE edwards_warnings)

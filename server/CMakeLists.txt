@@ -9,7 +9,7 @@ file(GLOB EDWARDS_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 list(REMOVE_ITEM EDWARDS_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(edwards_server STATIC ${EDWARDS_SERVER_SOURCES})
 target_include_directories(edwards_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(edwards_server PUBLIC edwards_proto edwards_storage edwards_engine edwards_analysis
+target_link_libraries(edwards_server PUBLIC edwards_proto edwards_proto_convert edwards_storage edwards_engine edwards_analysis
                       gRPC::grpc++ PkgConfig::HTTPLIB PRIVATE edwards_warnings)
 
 add_executable(edwardsd main.cpp)

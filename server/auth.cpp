@@ -3,6 +3,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "proto/metadata_text.h"
+
 namespace edwards::server {
 namespace {
 
@@ -27,7 +29,12 @@ TokenAuth TokenAuth::from_file(const std::string& path) {
   const auto first = line.find_first_not_of(" \t\r\n");
   const auto last = line.find_last_not_of(" \t\r\n");
   if (first == std::string::npos) throw std::runtime_error("token file " + path + " is empty");
-  return TokenAuth(line.substr(first, last - first + 1));
+  std::string token = line.substr(first, last - first + 1);
+  // Clients send it as gRPC metadata, which holds printable ASCII only.
+  if (!convert::is_metadata_text(token)) {
+    throw std::runtime_error("token file " + path + ": the token is not printable ASCII");
+  }
+  return TokenAuth(std::move(token));
 }
 
 bool TokenAuth::accepts(std::string_view authorization) const {

@@ -13,7 +13,9 @@
 #include "engine/analysis/analyze.h"
 #include "engine/experiment/build_world.h"
 #include "engine/experiment/scene.h"
+#include "proto/metadata_text.h"
 #include "server/log.h"
+#include "server/status_text.h"
 
 namespace edwards::server {
 namespace {
@@ -29,12 +31,21 @@ constexpr std::size_t kMaxRequestIdLength = 200;
 constexpr auto kWatchPoll = std::chrono::milliseconds(100);
 constexpr auto kWatchHeartbeat = std::chrono::seconds(1);
 
+constexpr std::size_t kMaxFieldText = 256;
+
+// The trailing metadata "field", percent-encoded: a scene's unknown key may hold any text, and
+// gRPC aborts the process on metadata that is not printable ASCII. Cut like status texts.
+void add_field(grpc::ServerContext* context, const std::string& field) {
+  const std::string cut = field.size() <= kMaxFieldText ? field : status_text(field, kMaxFieldText);
+  context->AddTrailingMetadata("field", convert::to_metadata(cut));
+}
+
 // INVALID_ARGUMENT naming the field: in the message and in trailing metadata "field".
 Status invalid_argument(grpc::ServerContext* context, const std::string& field,
                         const std::string& message) {
-  if (field.empty()) return {StatusCode::INVALID_ARGUMENT, message};
-  context->AddTrailingMetadata("field", field);
-  return {StatusCode::INVALID_ARGUMENT, field + ": " + message};
+  if (field.empty()) return {StatusCode::INVALID_ARGUMENT, status_text(message)};
+  add_field(context, field);
+  return {StatusCode::INVALID_ARGUMENT, status_text(field + ": " + message)};
 }
 
 std::optional<std::int64_t> parse_positive(std::string_view text) {
@@ -271,8 +282,8 @@ Status JobsService::SubmitJob(grpc::ServerContext* context, const v1::SubmitJobR
     taps = scene.protocol.taps;
     scene_name = scene.name;
   } catch (const SceneError& e) {
-    context->AddTrailingMetadata("field", e.field());
-    return {StatusCode::INVALID_ARGUMENT, e.what()};
+    add_field(context, e.field());
+    return {StatusCode::INVALID_ARGUMENT, status_text(e.what())};
   }
 
   NewJob job{scene_name,

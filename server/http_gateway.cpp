@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "engine/experiment/tap_csv.h"
+#include "proto/metadata_text.h"
 #include "server/string_stream.h"
 
 namespace edwards::server {
@@ -84,7 +85,7 @@ void send_status(httplib::Response& res, const grpc::ClientContext& context,
   std::string field;
   const auto& md = context.GetServerTrailingMetadata();
   if (const auto it = md.find("field"); it != md.end()) {
-    field.assign(it->second.data(), it->second.size());
+    field = convert::from_metadata({it->second.data(), it->second.size()});
   }
   send_error(res, status.error_code(), status.error_message(), field);
 }
@@ -101,10 +102,13 @@ void send_message(httplib::Response& res, const google::protobuf::Message& messa
   res.set_content(json, kJson);
 }
 
-// The caller's token goes on as gRPC metadata; the service decides.
+// The caller's token goes on as gRPC metadata; the service decides. A value that metadata
+// cannot hold is no token a client could send: it goes encoded, to fail like a wrong one.
 void forward_auth(const httplib::Request& req, grpc::ClientContext& context) {
   if (req.has_header("Authorization")) {
-    context.AddMetadata("authorization", req.get_header_value("Authorization"));
+    const std::string value = req.get_header_value("Authorization");
+    context.AddMetadata("authorization",
+                        convert::is_metadata_text(value) ? value : convert::to_metadata(value));
   }
 }
 
@@ -252,8 +256,9 @@ void HttpGateway::add_routes() {
     request.set_label(req.get_param_value("label"));
     if (req.has_param("state")) {
       v1::Job::State state;
-      if (!v1::Job::State_Parse(req.get_param_value("state"), &state)) {
-        send_invalid(res, "state", "'" + req.get_param_value("state") + "' is not a job state");
+      const std::string name = req.get_param_value("state");
+      if (!v1::Job::State_Parse(name, &state)) {
+        send_invalid(res, "state", std::string("'").append(name).append("' is not a job state"));
         return;
       }
       request.set_state(state);

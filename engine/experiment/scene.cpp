@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -45,6 +46,21 @@ std::string_view integrator_name(IntegratorKind kind) {
       return "verlet";
   }
   return "unknown";
+}
+
+std::string escape_control_characters(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7F) {
+      char escaped[5];
+      std::snprintf(escaped, sizeof(escaped), "\\x%02X", byte);
+      out += escaped;
+    } else {
+      out += c;
+    }
+  }
+  return out;
 }
 
 namespace {
@@ -364,12 +380,19 @@ Vec2 gravity_from(const Object& scene) {
 // Keys each protocol kind takes; a key of another kind is reported as such, not as unknown.
 // Namespace-scope lists, since a returned braced list would not outlive the return.
 const Names kNoneKeys = {"kind", "duration"};
-const Names kNegativeGKeys = {"kind",        "pulse_accel", "pulse_duration",     "period",
-                              "taps",        "settle",      "rest_window",        "rest_speed",
-                              "rest_phi_tolerance", "preparation_time"};
-const Names kRotatingGKeys = {"kind",        "omega",       "frequency",          "rest",
-                              "taps",        "settle",      "rest_window",        "rest_speed",
-                              "rest_phi_tolerance", "preparation_time"};
+const Names kNegativeGKeys = {
+    "kind",        "pulse_accel", "pulse_duration",     "period",          "taps", "settle",
+    "rest_window", "rest_speed",  "rest_phi_tolerance", "preparation_time"};
+const Names kRotatingGKeys = {"kind",
+                              "omega",
+                              "frequency",
+                              "rest",
+                              "taps",
+                              "settle",
+                              "rest_window",
+                              "rest_speed",
+                              "rest_phi_tolerance",
+                              "preparation_time"};
 
 Names protocol_keys(ProtocolKind kind) {
   switch (kind) {
@@ -383,10 +406,20 @@ Names protocol_keys(ProtocolKind kind) {
   return kNoneKeys;
 }
 
-const Names kAllProtocolKeys = {"kind",        "duration",    "pulse_accel",        "pulse_duration",
-                                "period",      "omega",       "frequency",          "rest",
-                                "taps",        "settle",      "rest_window",        "rest_speed",
-                                "rest_phi_tolerance", "preparation_time"};
+const Names kAllProtocolKeys = {"kind",
+                                "duration",
+                                "pulse_accel",
+                                "pulse_duration",
+                                "period",
+                                "omega",
+                                "frequency",
+                                "rest",
+                                "taps",
+                                "settle",
+                                "rest_window",
+                                "rest_speed",
+                                "rest_phi_tolerance",
+                                "preparation_time"};
 
 ProtocolKind protocol_kind_from(const Object& protocol) {
   const std::size_t i =

@@ -14,12 +14,18 @@
 
 namespace edwards {
 
+// `text` with control characters written as \xNN.
+std::string escape_control_characters(std::string_view text);
+
 // A problem in a scene, naming the offending key by its JSON path ("protocol.pulse_accel",
 // "grains[1].circumradius"). Every input error of the engine is one of these.
 class SceneError : public std::runtime_error {
  public:
+  // what() is a C string, which a key holding NUL (JSON allows "\u0000") would cut short: its
+  // control characters are escaped there; field() is the key as it is.
   SceneError(std::string field, const std::string& message)
-      : std::runtime_error(field + ": " + message), field_(std::move(field)) {}
+      : std::runtime_error(escape_control_characters(field + ": " + message)),
+        field_(std::move(field)) {}
   const std::string& field() const { return field_; }
 
  private:
@@ -81,14 +87,14 @@ struct ProtocolSpec {
   // The rest criterion (paper: residual motion changes phi by less than 1e-5): over the last
   // `rest_window` seconds phi changed by less than `rest_phi_tolerance` and the grains' rms
   // speed sqrt(2 KE / M) is below `rest_speed`.
-  double rest_window = 0.1;          // s
+  double rest_window = 0.1;  // s
   double rest_phi_tolerance = 1e-5;
   // Measured: this model's piles keep a residual rms speed of about 1 mm/s after settling
   // (the chord-midpoint contact lets faces rock, docs/physics.md) while phi wanders by ~1e-5
   // per 0.1 s; the speed bound guards against measuring a flowing pile (0.1-1 m/s).
-  double rest_speed = 5e-3;          // m/s
+  double rest_speed = 5e-3;  // m/s
   // Longest pouring-and-settling before the first tap (it ends earlier at rest).
-  double preparation_time = 10.0;    // s
+  double preparation_time = 10.0;  // s
 };
 
 struct TestVolume {

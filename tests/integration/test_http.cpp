@@ -51,6 +51,22 @@ class HttpTest : public ::testing::Test {
     return {};
   }
 
+  // An error document with this status, name and (when not empty) field.
+  static void expect_error(const httplib::Result& r, int code, const std::string& status,
+                           const std::string& field) {
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, code) << r->body;
+    const json doc = json::parse(r->body, nullptr, false);
+    ASSERT_TRUE(doc.contains("error")) << r->body;
+    const json& e = doc["error"];
+    EXPECT_EQ(e["code"], code);
+    EXPECT_EQ(e["status"], status);
+    EXPECT_FALSE(e["message"].get<std::string>().empty()) << r->body;
+    if (!field.empty()) {
+      EXPECT_EQ(e.value("field", ""), field) << r->body;
+    }
+  }
+
   TempDir dir_;
 };
 
@@ -133,18 +149,6 @@ TEST_F(HttpTest, SubmitGetListTapsAndAnalysisAsJson) {
 TEST_F(HttpTest, ErrorsAreJsonWithTheStatusAndField) {
   const auto server = start({"--max-grains", "20"});
   auto c = client(*server);
-  auto expect_error = [](const httplib::Result& r, int code, const std::string& status,
-                         const std::string& field) {
-    ASSERT_TRUE(r);
-    EXPECT_EQ(r->status, code) << r->body;
-    const json e = json::parse(r->body)["error"];
-    EXPECT_EQ(e["code"], code);
-    EXPECT_EQ(e["status"], status);
-    EXPECT_FALSE(e["message"].get<std::string>().empty());
-    if (!field.empty()) {
-      EXPECT_EQ(e["field"], field) << r->body;
-    }
-  };
   json scene = json::parse(test_support::small_scene(kTaps, 1));
   scene["grains"] = {{{"count", 10}, {"sides", 10}, {"circumradius", 0.009}}};
   scene["time_step"] = -1e-5;
@@ -196,6 +200,47 @@ TEST_F(HttpTest, TheTokenIsTheAuthorizationHeader) {
       c.Post(cancel.c_str(), {{"Authorization", "Bearer t0ken"}}, "", "application/json")->status,
       200);
   EXPECT_EQ(wait_until_ended(c, id)["state"], "CANCELLED");
+}
+
+// Found by tests/fuzz/fuzz_http: a scene key holding a control character went into the
+// trailing metadata `field`, and gRPC aborted edwardsd on that metadata; a key holding NUL cut
+// the message to nothing.
+TEST_F(HttpTest, ControlCharactersInAKeyAreNamedAndTheServerStaysUp) {
+  const auto server = start();
+  auto c = client(*server);
+  json scene = json::parse(test_support::small_scene(kTaps, 1));
+  scene[std::string("tme_step\x04")] = 0.01;
+  const auto r = c.Post("/v1/jobs", scene.dump(), "application/json");
+  ASSERT_TRUE(r) << "edwardsd died";
+  expect_error(r, 400, "INVALID_ARGUMENT", std::string("tme_step\x04"));
+  EXPECT_NE(json::parse(r->body)["error"]["message"].get<std::string>().find("tme_step\\x04"),
+            std::string::npos)
+      << r->body;
+  json nul = json::parse(test_support::small_scene(kTaps, 1));
+  nul[std::string("\0rotocol", 8)] = 1;
+  expect_error(c.Post("/v1/jobs", nul.dump(), "application/json"), 400, "INVALID_ARGUMENT",
+               std::string("\0rotocol", 8));
+  const auto health = c.Get("/healthz");
+  ASSERT_TRUE(health) << "edwardsd died";
+  EXPECT_EQ(health->status, 200);
+}
+
+// Found by the fuzzer: the header went on as gRPC metadata, on which gRPC aborts the process
+// unless it is printable ASCII.
+TEST_F(HttpTest, AnAuthorizationHeaderThatIsNotAsciiIsUnauthenticated) {
+  std::ofstream(dir_.file("token")) << "t0ken\n";
+  const auto server = start({"--token-file", dir_.file("token")});
+  auto c = client(*server);
+  const std::string scene = test_support::small_scene(kTaps, 1);
+  expect_error(
+      c.Post("/v1/jobs", {{"Authorization", "Bearer \x01t0ken\xff"}}, scene, "application/json"),
+      401, "UNAUTHENTICATED", "");
+  expect_error(
+      c.Post("/v1/jobs/1:cancel", {{"Authorization", "Bearer \xc3\xa9"}}, "", "application/json"),
+      401, "UNAUTHENTICATED", "");
+  const auto health = c.Get("/healthz");
+  ASSERT_TRUE(health) << "edwardsd died";
+  EXPECT_EQ(health->status, 200);
 }
 
 }  // namespace

@@ -202,6 +202,28 @@ TEST_F(ServerTest, ListJobsPagesAndFilters) {
   EXPECT_EQ(trailing_field(context), "page_token");
 }
 
+// Found by tests/fuzz/fuzz_http: the unknown key went into the trailing metadata `field` as it
+// was, and gRPC aborts the process on metadata that is not printable ASCII. It goes
+// percent-encoded now (convert::to_metadata).
+TEST_F(ServerTest, AnUnknownKeyThatMetadataCannotHoldIsPercentEncoded) {
+  const auto server = start({"--workers", "1"});
+  const auto jobs = v1::Jobs::NewStub(server->channel());
+  nlohmann::json scene = nlohmann::json::parse(test_support::small_scene(1, 1));
+  scene["t\x01me_st\xc3\xa9p%"] = 1;
+  grpc::ClientContext context;
+  v1::SubmitJobRequest request;
+  request.set_scene_json(scene.dump());
+  v1::Job job;
+  const grpc::Status status = jobs->SubmitJob(&context, request, &job);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(trailing_field(context), "t%01me_st%C3%A9p%25");
+  EXPECT_NE(status.error_message().find("t\\x01me_st\xc3\xa9p%: unknown key"), std::string::npos)
+      << status.error_message();
+  grpc::ClientContext alive;
+  v1::ListJobsResponse response;
+  EXPECT_TRUE(jobs->ListJobs(&alive, v1::ListJobsRequest(), &response).ok()) << "edwardsd died";
+}
+
 TEST_F(ServerTest, RetriedSubmitWithTheSameRequestIdReturnsTheSameJob) {
   const auto server = start({"--workers", "1"});
   const auto jobs = v1::Jobs::NewStub(server->channel());
