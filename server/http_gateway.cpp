@@ -12,6 +12,7 @@
 #include "engine/experiment/tap_csv.h"
 #include "proto/metadata_text.h"
 #include "server/string_stream.h"
+#include "server/utf8.h"
 
 namespace edwards::server {
 
@@ -72,7 +73,10 @@ void send_error(httplib::Response& res, grpc::StatusCode code, const std::string
   nlohmann::json error = {{"code", http}, {"status", name}, {"message", message}};
   if (!field.empty()) error["field"] = field;
   res.status = http;
-  res.set_content(nlohmann::json{{"error", error}}.dump(), kJson);
+  // Replace, not throw, should a message quote bytes that are not UTF-8.
+  res.set_content(nlohmann::json{{"error", error}}.dump(-1, ' ', false,
+                                                        nlohmann::json::error_handler_t::replace),
+                  kJson);
 }
 
 // A parameter error found by the gateway itself, before any RPC.
@@ -100,6 +104,33 @@ void send_message(httplib::Response& res, const google::protobuf::Message& messa
     return;
   }
   res.set_content(json, kJson);
+}
+
+// Protobuf cannot send a string field that is not UTF-8 (the RPC would fail as INTERNAL), so
+// the path and every query parameter are checked first: false, and a 400 sent, otherwise.
+bool utf8_request(const httplib::Request& req, httplib::Response& res) {
+  if (!is_utf8(req.path)) {
+    send_invalid(res, "path", "not UTF-8");
+    return false;
+  }
+  for (const auto& [name, value] : req.params) {
+    if (!is_utf8(name)) {
+      send_invalid(res, "query", "a parameter name is not UTF-8");
+      return false;
+    }
+    if (!is_utf8(value)) {
+      send_invalid(res, name, "not UTF-8");
+      return false;
+    }
+  }
+  return true;
+}
+
+// A route's handler, run after the checks that every request needs.
+httplib::Server::Handler checked(httplib::Server::Handler handler) {
+  return [handler = std::move(handler)](const httplib::Request& req, httplib::Response& res) {
+    if (utf8_request(req, res)) handler(req, res);
+  };
 }
 
 // The caller's token goes on as gRPC metadata; the service decides. A value that metadata
@@ -212,6 +243,14 @@ void HttpGateway::add_routes() {
     }
   });
 
+  // The routes that put request strings into protobuf messages check them first.
+  const auto get = [this](const std::string& pattern, httplib::Server::Handler handler) {
+    http_->Get(pattern, checked(std::move(handler)));
+  };
+  const auto post = [this](const std::string& pattern, httplib::Server::Handler handler) {
+    http_->Post(pattern, checked(std::move(handler)));
+  };
+
   http_->Get("/healthz", [this](const httplib::Request&, httplib::Response& res) {
     grpc::ClientContext context;
     grpc::health::v1::HealthCheckResponse response;
@@ -227,7 +266,8 @@ void HttpGateway::add_routes() {
     res.set_content(metrics_(), "text/plain; version=0.0.4");
   });
 
-  http_->Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
+  post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!is_utf8(req.body)) return send_invalid(res, "scene_json", "not UTF-8");
     v1::SubmitJobRequest request;
     request.set_scene_json(req.body);
     request.set_request_id(req.get_param_value("request_id"));
@@ -247,7 +287,7 @@ void HttpGateway::add_routes() {
     status.ok() ? send_message(res, job) : send_status(res, context, status);
   });
 
-  http_->Get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
+  get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
     v1::ListJobsRequest request;
     std::int32_t page_size = 0;
     if (!int_param(req, res, "page_size", page_size)) return;
@@ -269,7 +309,7 @@ void HttpGateway::add_routes() {
     status.ok() ? send_message(res, response) : send_status(res, context, status);
   });
 
-  http_->Get(R"(/v1/jobs/([^/:]+))", [this](const httplib::Request& req, httplib::Response& res) {
+  get(R"(/v1/jobs/([^/:]+))", [this](const httplib::Request& req, httplib::Response& res) {
     v1::GetJobRequest request;
     request.set_name("jobs/" + req.matches[1].str());
     grpc::ClientContext context;
@@ -278,44 +318,42 @@ void HttpGateway::add_routes() {
     status.ok() ? send_message(res, job) : send_status(res, context, status);
   });
 
-  http_->Post(R"(/v1/jobs/([^/:]+):cancel)",
-              [this](const httplib::Request& req, httplib::Response& res) {
-                v1::CancelJobRequest request;
-                request.set_name("jobs/" + req.matches[1].str());
-                grpc::ClientContext context;
-                forward_auth(req, context);
-                v1::Job job;
-                const grpc::Status status = jobs_->CancelJob(&context, request, &job);
-                status.ok() ? send_message(res, job) : send_status(res, context, status);
-              });
+  post(R"(/v1/jobs/([^/:]+):cancel)", [this](const httplib::Request& req, httplib::Response& res) {
+    v1::CancelJobRequest request;
+    request.set_name("jobs/" + req.matches[1].str());
+    grpc::ClientContext context;
+    forward_auth(req, context);
+    v1::Job job;
+    const grpc::Status status = jobs_->CancelJob(&context, request, &job);
+    status.ok() ? send_message(res, job) : send_status(res, context, status);
+  });
 
-  http_->Get(R"(/v1/jobs/([^/:]+)/taps)",
-             [this](const httplib::Request& req, httplib::Response& res) {
-               v1::ListTapsRequest request;
-               request.set_parent("jobs/" + req.matches[1].str());
-               std::int32_t page_size = 0;
-               if (!int_param(req, res, "page_size", page_size)) return;
-               request.set_page_size(page_size);
-               request.set_page_token(req.get_param_value("page_token"));
-               const std::string format = req.get_param_value("format");
-               if (!format.empty() && format != "csv" && format != "json") {
-                 send_invalid(res, "format", "csv or json");
-                 return;
-               }
-               grpc::ClientContext context;
-               v1::ListTapsResponse response;
-               const grpc::Status status = results_->ListTaps(&context, request, &response);
-               if (!status.ok()) return send_status(res, context, status);
-               if (format != "csv") return send_message(res, response);
-               const bool with_stress = response.taps_size() > 0 && response.taps(0).has_stress();
-               std::string csv = TapCsvWriter::header(with_stress) + '\n';
-               for (const v1::Tap& t : response.taps()) {
-                 csv += TapCsvWriter::row(to_record(t), with_stress);
-               }
-               res.set_content(csv, "text/csv");
-             });
+  get(R"(/v1/jobs/([^/:]+)/taps)", [this](const httplib::Request& req, httplib::Response& res) {
+    v1::ListTapsRequest request;
+    request.set_parent("jobs/" + req.matches[1].str());
+    std::int32_t page_size = 0;
+    if (!int_param(req, res, "page_size", page_size)) return;
+    request.set_page_size(page_size);
+    request.set_page_token(req.get_param_value("page_token"));
+    const std::string format = req.get_param_value("format");
+    if (!format.empty() && format != "csv" && format != "json") {
+      send_invalid(res, "format", "csv or json");
+      return;
+    }
+    grpc::ClientContext context;
+    v1::ListTapsResponse response;
+    const grpc::Status status = results_->ListTaps(&context, request, &response);
+    if (!status.ok()) return send_status(res, context, status);
+    if (format != "csv") return send_message(res, response);
+    const bool with_stress = response.taps_size() > 0 && response.taps(0).has_stress();
+    std::string csv = TapCsvWriter::header(with_stress) + '\n';
+    for (const v1::Tap& t : response.taps()) {
+      csv += TapCsvWriter::row(to_record(t), with_stress);
+    }
+    res.set_content(csv, "text/csv");
+  });
 
-  http_->Get("/v1/analysis", [this](const httplib::Request& req, httplib::Response& res) {
+  get("/v1/analysis", [this](const httplib::Request& req, httplib::Response& res) {
     v1::GetAnalysisRequest request;
     const std::string jobs = req.get_param_value("jobs");
     for (std::size_t start = 0; start < jobs.size();) {

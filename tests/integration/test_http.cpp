@@ -225,6 +225,21 @@ TEST_F(HttpTest, ControlCharactersInAKeyAreNamedAndTheServerStaysUp) {
   EXPECT_EQ(health->status, 200);
 }
 
+// Found by the fuzzer: protobuf refuses to send a string field that is not UTF-8, and such
+// a query parameter, path or body was a 500.
+TEST_F(HttpTest, TextThatIsNotUtf8IsRefusedNamingWhere) {
+  const auto server = start();
+  auto c = client(*server);
+  expect_error(c.Get("/v1/jobs?page_token=%CD%FF"), 400, "INVALID_ARGUMENT", "page_token");
+  expect_error(c.Get("/v1/jobs/%FF"), 400, "INVALID_ARGUMENT", "path");
+  expect_error(c.Get("/v1/analysis?jobs=1&reference=%C0%80"), 400, "INVALID_ARGUMENT", "reference");
+  expect_error(c.Post("/v1/jobs", "{\"name\": \"\xff\"}", "application/json"), 400,
+               "INVALID_ARGUMENT", "scene_json");
+  expect_error(
+      c.Post("/v1/jobs?label=a%3D%FF", test_support::small_scene(kTaps, 1), "application/json"),
+      400, "INVALID_ARGUMENT", "label");
+}
+
 // Found by the fuzzer: the header went on as gRPC metadata, on which gRPC aborts the process
 // unless it is printable ASCII.
 TEST_F(HttpTest, AnAuthorizationHeaderThatIsNotAsciiIsUnauthenticated) {
