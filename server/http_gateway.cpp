@@ -126,6 +126,37 @@ bool utf8_request(const httplib::Request& req, httplib::Response& res) {
   return true;
 }
 
+// Responses are always whole documents: a Range header is not served (cpp-httplib would cut
+// JSON, errors included, into a 206 or multipart reply). The Request is httplib's own non-const
+// object, handed to the hooks as const.
+void ignore_ranges(const httplib::Request& req) {
+  const_cast<httplib::Request&>(req).ranges.clear();
+}
+
+// cpp-httplib 0.11 bounds a body by set_payload_max_length only when it has a Content-Length;
+// a chunked, unsized or compressed one it reads (and inflates) whole. Such bodies, and those of
+// methods without routes, are refused before they are read: true, and the error sent.
+bool refuse_unbounded_body(const httplib::Request& req, httplib::Response& res) {
+  const std::string& m = req.method;
+  if (m == "PUT" || m == "PATCH" || m == "DELETE" || m == "PRI") {
+    send_error(res, grpc::StatusCode::NOT_FOUND, m + " " + req.path + ": no such path");
+    return true;
+  }
+  if (m != "POST") return false;  // other methods have no body to read
+  if (req.has_header("Transfer-Encoding") || !req.has_header("Content-Length")) {
+    send_error(res, grpc::StatusCode::INVALID_ARGUMENT,
+               "a POST body needs a Content-Length (chunked bodies are not accepted)");
+    return true;
+  }
+  if (req.has_header("Content-Encoding") &&
+      req.get_header_value("Content-Encoding") != "identity") {
+    send_error(res, grpc::StatusCode::INVALID_ARGUMENT,
+               "Content-Encoding: compressed bodies are not accepted");
+    return true;
+  }
+  return false;
+}
+
 // A route's handler, run after the checks that every request needs.
 httplib::Server::Handler checked(httplib::Server::Handler handler) {
   return [handler = std::move(handler)](const httplib::Request& req, httplib::Response& res) {
@@ -229,8 +260,16 @@ std::vector<HttpExchange> HttpGateway::serve(std::string_view input) {
 }
 
 void HttpGateway::add_routes() {
-  // Unknown paths and refused bodies (over the size limit) get the same error document.
+  // Before routing, so that no body is read that should not be.
+  http_->set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+    ignore_ranges(req);
+    return refuse_unbounded_body(req, res) ? httplib::Server::HandlerResponse::Handled
+                                           : httplib::Server::HandlerResponse::Unhandled;
+  });
+  // Unknown paths, refused bodies (over the size limit) and requests cpp-httplib cannot parse
+  // get the same error document.
   http_->set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    ignore_ranges(req);
     if (!res.body.empty()) return;
     const int http = res.status;
     if (http == 404) {
@@ -238,10 +277,31 @@ void HttpGateway::add_routes() {
     } else if (http == 413) {
       send_error(res, grpc::StatusCode::RESOURCE_EXHAUSTED, "the request body is too large", "",
                  413);
+    } else if (http == 414) {
+      send_error(res, grpc::StatusCode::INVALID_ARGUMENT,
+                 "the request line is longer than " +
+                     std::to_string(CPPHTTPLIB_REQUEST_URI_MAX_LENGTH) + " bytes",
+                 "", 414);
+    } else if (http == 416) {  // a Range header that does not parse; ranges are not served
+      send_error(res, grpc::StatusCode::INVALID_ARGUMENT, "Range: not a byte range");
+    } else if (http >= 500) {
+      send_error(res, grpc::StatusCode::INTERNAL, "internal error", "", http);
     } else {
       send_error(res, grpc::StatusCode::INVALID_ARGUMENT, "malformed request", "", http);
     }
   });
+  // A handler that throws is a bug; the client still gets the error document.
+  http_->set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
+        std::string what = "unknown exception";
+        try {
+          std::rethrow_exception(error);
+        } catch (const std::exception& e) {
+          what = e.what();
+        } catch (...) {
+        }
+        send_error(res, grpc::StatusCode::INTERNAL, "internal error: " + what);
+      });
 
   // The routes that put request strings into protobuf messages check them first.
   const auto get = [this](const std::string& pattern, httplib::Server::Handler handler) {

@@ -258,5 +258,48 @@ TEST_F(HttpTest, AnAuthorizationHeaderThatIsNotAsciiIsUnauthenticated) {
   EXPECT_EQ(health->status, 200);
 }
 
+// Found with the fuzzer's harness: cpp-httplib served Range headers, cutting JSON (errors too)
+// into 206 and multipart replies, and answered an unparsable one with 416.
+TEST_F(HttpTest, RangeHeadersStillGetWholeDocuments) {
+  const auto server = start();
+  auto c = client(*server);
+  const auto list = c.Get("/v1/jobs", {{"Range", "bytes=0-5"}});
+  ASSERT_TRUE(list);
+  EXPECT_EQ(list->status, 200);
+  EXPECT_TRUE(json::parse(list->body).contains("jobs")) << list->body;
+  expect_error(c.Get("/v1/jobs/999", {{"Range", "bytes=0-5,8-9"}}), 404, "NOT_FOUND", "");
+  expect_error(c.Get("/v1/jobs", {{"Range", "bytes=zz"}}), 400, "INVALID_ARGUMENT", "");
+}
+
+// Found with the fuzzer's harness: cpp-httplib 0.11 holds a body to the 4 MiB limit only when
+// it has a Content-Length; a chunked or compressed one it read (and inflated) whole.
+TEST_F(HttpTest, BodiesThatCannotBeBoundedAreRefusedBeforeReading) {
+  const auto server = start();
+  auto c = client(*server);
+  const std::string scene = test_support::small_scene(kTaps, 1);
+  bool sent = false;
+  const auto chunked = c.Post(
+      "/v1/jobs",
+      [&](std::size_t, httplib::DataSink& sink) {
+        if (!sent) sink.write(scene.data(), scene.size());
+        if (sent) sink.done();
+        sent = true;
+        return true;
+      },
+      "application/json");
+  expect_error(chunked, 400, "INVALID_ARGUMENT", "");
+  expect_error(c.Post("/v1/jobs", {{"Content-Encoding", "gzip"}}, "\x1f\x8b", "application/json"),
+               400, "INVALID_ARGUMENT", "");
+  expect_error(c.Put("/v1/jobs", std::string(1000, ' '), "application/json"), 404, "NOT_FOUND", "");
+  // What clients send still works: a body with its length, and none with length 0.
+  const auto ok = c.Post("/v1/jobs", scene, "application/json");
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->status, 200) << ok->body;
+  const std::string id = json::parse(ok->body)["id"];
+  const auto cancel = c.Post(("/v1/jobs/" + id + ":cancel").c_str(), "", "application/json");
+  ASSERT_TRUE(cancel);
+  EXPECT_EQ(cancel->status, 200) << cancel->body;
+}
+
 }  // namespace
 }  // namespace edwards
