@@ -461,7 +461,19 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
   }
   options.curves = request->curves();
   if (request->bootstrap() < 0) return invalid_argument(context, "bootstrap", "negative");
+  if (request->bootstrap() > c_.limits.max_bootstrap) {
+    return invalid_argument(context, "bootstrap",
+                            "at most " + std::to_string(c_.limits.max_bootstrap) + " resamples");
+  }
   if (request->bootstrap() > 0) options.bootstrap = static_cast<std::size_t>(request->bootstrap());
+  std::int64_t taps = 0;
+  for (const analysis::SeriesInput& in : inputs) taps += static_cast<std::int64_t>(in.phi.size());
+  if (taps * static_cast<std::int64_t>(options.bootstrap) > c_.limits.max_bootstrap_taps) {
+    return {StatusCode::RESOURCE_EXHAUSTED,
+            "bootstrap: " + std::to_string(options.bootstrap) + " resamples of " +
+                std::to_string(taps) + " taps in all, more than the server's limit of " +
+                std::to_string(c_.limits.max_bootstrap_taps) + " resampled taps"};
+  }
   if (request->seed() != 0) options.seed = request->seed();
 
   // Cached by its inputs: the series as read (a job's first n taps never change, resumed or

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <mutex>
 
 #include "edwards/v1/edwards.grpc.pb.h"
@@ -17,6 +18,11 @@ struct Limits {
   std::size_t max_scene_bytes = 4 << 20;
   int max_page_size = 1000;         // ListJobs
   int max_taps_page_size = 100000;  // ListTaps with an explicit page_size
+  // GetAnalysis: resamples per series (larger: INVALID_ARGUMENT), and resampled taps in all,
+  // bootstrap x taps of every series (more: RESOURCE_EXHAUSTED); both bound its memory and time
+  // (200 x 2 x 3000 taps take about 2 s).
+  int max_bootstrap = 1000;
+  std::int64_t max_bootstrap_taps = 20'000'000;
 };
 
 // What the services share: the store, the queue and workers, the token check, and whether

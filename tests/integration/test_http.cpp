@@ -301,5 +301,18 @@ TEST_F(HttpTest, BodiesThatCannotBeBoundedAreRefusedBeforeReading) {
   EXPECT_EQ(cancel->status, 200) << cancel->body;
 }
 
+// Found by the fuzzer: bootstrap had no upper bound, and a large one exhausted memory.
+TEST_F(HttpTest, BootstrapHasAnUpperBound) {
+  const auto server = start();
+  auto c = client(*server);
+  const auto submitted =
+      c.Post("/v1/jobs", test_support::small_scene(kTaps, 1), "application/json");
+  ASSERT_TRUE(submitted);
+  const std::string id = json::parse(submitted->body)["id"];
+  expect_error(
+      c.Get(("/v1/analysis?jobs=" + id + "&reference=" + id + "&bootstrap=2000000").c_str()), 400,
+      "INVALID_ARGUMENT", "bootstrap");
+}
+
 }  // namespace
 }  // namespace edwards
