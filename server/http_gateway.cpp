@@ -133,29 +133,38 @@ void ignore_ranges(const httplib::Request& req) {
   const_cast<httplib::Request&>(req).ranges.clear();
 }
 
-// cpp-httplib 0.11 bounds a body by set_payload_max_length only when it has a Content-Length;
-// a chunked, unsized or compressed one it reads (and inflates) whole. Such bodies, and those of
-// methods without routes, are refused before they are read: true, and the error sent.
-bool refuse_unbounded_body(const httplib::Request& req, httplib::Response& res) {
-  const std::string& m = req.method;
-  if (m == "PUT" || m == "PATCH" || m == "DELETE" || m == "PRI") {
-    send_error(res, grpc::StatusCode::NOT_FOUND, m + " " + req.path + ": no such path");
-    return true;
-  }
-  if (m != "POST") return false;  // other methods have no body to read
-  if (req.has_header("Transfer-Encoding") || !req.has_header("Content-Length")) {
-    send_error(res, grpc::StatusCode::INVALID_ARGUMENT,
-               "a POST body needs a Content-Length (chunked bodies are not accepted)");
-    return true;
-  }
-  if (req.has_header("Content-Encoding") &&
-      req.get_header_value("Content-Encoding") != "identity") {
-    send_error(res, grpc::StatusCode::INVALID_ARGUMENT,
-               "Content-Encoding: compressed bodies are not accepted");
+// The body through cpp-httplib's ContentReader, at most `limit` bytes once any Content-Encoding
+// is undone: httplib 0.11 holds to set_payload_max_length only a body with a Content-Length,
+// and would read a chunked, unsized or compressed one whole. Reading it (rather than refusing
+// it unread) keeps a keep-alive connection in step; past the limit the rest is read and
+// dropped, up to 16 times the limit. False, and the error sent, otherwise.
+bool read_body(const httplib::Request& req, const httplib::ContentReader& reader, std::size_t limit,
+               httplib::Response& res, std::string& body) {
+  std::size_t seen = 0;
+  const auto receive = [&](const char* data, std::size_t n) {
+    seen += n;
+    if (seen <= limit) body.append(data, n);
+    return seen <= 16 * limit;
+  };
+  const bool multipart = req.is_multipart_form_data();
+  const bool read = multipart
+                        ? reader([](const httplib::MultipartFormData&) { return true; }, receive)
+                        : reader(receive);
+  if (seen > limit || res.status == 413) {
+    send_error(res, grpc::StatusCode::RESOURCE_EXHAUSTED, "the request body is too large", "", 413);
+  } else if (!read) {
+    send_error(res, grpc::StatusCode::INVALID_ARGUMENT, "the request body cannot be read");
+  } else if (multipart) {
+    send_error(res, grpc::StatusCode::INVALID_ARGUMENT, "multipart bodies are not accepted");
+  } else {
     return true;
   }
   return false;
 }
+
+// A POST route's handler, given the body that read_body read.
+using BodyHandler =
+    std::function<void(const httplib::Request&, const std::string& body, httplib::Response&)>;
 
 // A route's handler, run after the checks that every request needs.
 httplib::Server::Handler checked(httplib::Server::Handler handler) {
@@ -210,7 +219,8 @@ HttpGateway::HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max
       results_(v1::Results::NewStub(channel)),
       health_(grpc::health::v1::Health::NewStub(channel)),
       metrics_(std::move(metrics)),
-      http_(std::make_unique<GatewayServer>()) {
+      http_(std::make_unique<GatewayServer>()),
+      max_body_bytes_(max_body_bytes) {
   http_->set_payload_max_length(max_body_bytes);
   http_->set_logger([](const httplib::Request& req, const httplib::Response& res) {
     if (t_exchanges == nullptr) return;
@@ -260,11 +270,13 @@ std::vector<HttpExchange> HttpGateway::serve(std::string_view input) {
 }
 
 void HttpGateway::add_routes() {
-  // Before routing, so that no body is read that should not be.
   http_->set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
     ignore_ranges(req);
-    return refuse_unbounded_body(req, res) ? httplib::Server::HandlerResponse::Handled
-                                           : httplib::Server::HandlerResponse::Unhandled;
+    // PRI (the HTTP/2 preface) is the one method httplib reads a body for with no way to
+    // register a bounded reader; nothing serves it.
+    if (req.method != "PRI") return httplib::Server::HandlerResponse::Unhandled;
+    send_error(res, grpc::StatusCode::NOT_FOUND, "PRI " + req.path + ": no such path");
+    return httplib::Server::HandlerResponse::Handled;
   });
   // Unknown paths, refused bodies (over the size limit) and requests cpp-httplib cannot parse
   // get the same error document.
@@ -307,8 +319,15 @@ void HttpGateway::add_routes() {
   const auto get = [this](const std::string& pattern, httplib::Server::Handler handler) {
     http_->Get(pattern, checked(std::move(handler)));
   };
-  const auto post = [this](const std::string& pattern, httplib::Server::Handler handler) {
-    http_->Post(pattern, checked(std::move(handler)));
+  const auto post = [this](const std::string& pattern, BodyHandler handler) {
+    http_->Post(pattern, [this, handler = std::move(handler)](
+                             const httplib::Request& req, httplib::Response& res,
+                             const httplib::ContentReader& reader) {
+      std::string body;
+      if (read_body(req, reader, max_body_bytes_, res, body) && utf8_request(req, res)) {
+        handler(req, body, res);
+      }
+    });
   };
 
   http_->Get("/healthz", [this](const httplib::Request&, httplib::Response& res) {
@@ -326,26 +345,27 @@ void HttpGateway::add_routes() {
     res.set_content(metrics_(), "text/plain; version=0.0.4");
   });
 
-  post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
-    if (!is_utf8(req.body)) return send_invalid(res, "scene_json", "not UTF-8");
-    v1::SubmitJobRequest request;
-    request.set_scene_json(req.body);
-    request.set_request_id(req.get_param_value("request_id"));
-    std::int32_t priority = 0;
-    if (!int_param(req, res, "priority", priority)) return;
-    request.set_priority(priority);
-    for (std::size_t i = 0; i < req.get_param_value_count("label"); ++i) {
-      const std::string label = req.get_param_value("label", i);
-      const auto eq = label.find('=');
-      (*request.mutable_labels())[label.substr(0, eq)] =
-          eq == std::string::npos ? "" : label.substr(eq + 1);
-    }
-    grpc::ClientContext context;
-    forward_auth(req, context);
-    v1::Job job;
-    const grpc::Status status = jobs_->SubmitJob(&context, request, &job);
-    status.ok() ? send_message(res, job) : send_status(res, context, status);
-  });
+  post("/v1/jobs",
+       [this](const httplib::Request& req, const std::string& body, httplib::Response& res) {
+         if (!is_utf8(body)) return send_invalid(res, "scene_json", "not UTF-8");
+         v1::SubmitJobRequest request;
+         request.set_scene_json(body);
+         request.set_request_id(req.get_param_value("request_id"));
+         std::int32_t priority = 0;
+         if (!int_param(req, res, "priority", priority)) return;
+         request.set_priority(priority);
+         for (std::size_t i = 0; i < req.get_param_value_count("label"); ++i) {
+           const std::string label = req.get_param_value("label", i);
+           const auto eq = label.find('=');
+           (*request.mutable_labels())[label.substr(0, eq)] =
+               eq == std::string::npos ? "" : label.substr(eq + 1);
+         }
+         grpc::ClientContext context;
+         forward_auth(req, context);
+         v1::Job job;
+         const grpc::Status status = jobs_->SubmitJob(&context, request, &job);
+         status.ok() ? send_message(res, job) : send_status(res, context, status);
+       });
 
   get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
     v1::ListJobsRequest request;
@@ -378,15 +398,16 @@ void HttpGateway::add_routes() {
     status.ok() ? send_message(res, job) : send_status(res, context, status);
   });
 
-  post(R"(/v1/jobs/([^/:]+):cancel)", [this](const httplib::Request& req, httplib::Response& res) {
-    v1::CancelJobRequest request;
-    request.set_name("jobs/" + req.matches[1].str());
-    grpc::ClientContext context;
-    forward_auth(req, context);
-    v1::Job job;
-    const grpc::Status status = jobs_->CancelJob(&context, request, &job);
-    status.ok() ? send_message(res, job) : send_status(res, context, status);
-  });
+  post(R"(/v1/jobs/([^/:]+):cancel)",
+       [this](const httplib::Request& req, const std::string&, httplib::Response& res) {
+         v1::CancelJobRequest request;
+         request.set_name("jobs/" + req.matches[1].str());
+         grpc::ClientContext context;
+         forward_auth(req, context);
+         v1::Job job;
+         const grpc::Status status = jobs_->CancelJob(&context, request, &job);
+         status.ok() ? send_message(res, job) : send_status(res, context, status);
+       });
 
   get(R"(/v1/jobs/([^/:]+)/taps)", [this](const httplib::Request& req, httplib::Response& res) {
     v1::ListTapsRequest request;
@@ -447,6 +468,21 @@ void HttpGateway::add_routes() {
     if (!status.ok()) return send_status(res, context, status);
     res.set_content(analysis.json(), kJson);  // the `edwards analyze` document itself
   });
+
+  // Bodies sent where no route takes one are read too (bounded) before the 404, so that the
+  // connection stays in step. ("[\s\S]*": '.' does not match a decoded %0A.)
+  const auto no_route = [this](const httplib::Request& req, httplib::Response& res,
+                               const httplib::ContentReader& reader) {
+    std::string body;
+    if (read_body(req, reader, max_body_bytes_, res, body)) {
+      send_error(res, grpc::StatusCode::NOT_FOUND, req.method + " " + req.path + ": no such path");
+    }
+  };
+  const std::string any = R"([\s\S]*)";
+  http_->Post(any, no_route);
+  http_->Put(any, no_route);
+  http_->Patch(any, no_route);
+  http_->Delete(any, no_route);
 }
 
 }  // namespace edwards::server

@@ -61,6 +61,7 @@ class HttpGateway {
   std::unique_ptr<grpc::health::v1::Health::Stub> health_;
   std::function<std::string()> metrics_;
   std::unique_ptr<GatewayServer> http_;
+  std::size_t max_body_bytes_;
   std::thread thread_;
 };
 

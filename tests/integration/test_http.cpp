@@ -272,33 +272,41 @@ TEST_F(HttpTest, RangeHeadersStillGetWholeDocuments) {
 }
 
 // Found with the fuzzer's harness: cpp-httplib 0.11 holds a body to the 4 MiB limit only when
-// it has a Content-Length; a chunked or compressed one it read (and inflated) whole.
-TEST_F(HttpTest, BodiesThatCannotBeBoundedAreRefusedBeforeReading) {
+// it has a Content-Length; a chunked or compressed one it read (and inflated) whole. Bodies are
+// read through a bounded reader now, whatever their framing.
+TEST_F(HttpTest, EveryBodyIsHeldToTheLimitWhateverItsFraming) {
   const auto server = start();
   auto c = client(*server);
+  c.set_keep_alive(true);  // and the connection stays in step
   const std::string scene = test_support::small_scene(kTaps, 1);
-  bool sent = false;
-  const auto chunked = c.Post(
-      "/v1/jobs",
-      [&](std::size_t, httplib::DataSink& sink) {
-        if (!sent) sink.write(scene.data(), scene.size());
-        if (sent) sink.done();
-        sent = true;
-        return true;
-      },
-      "application/json");
-  expect_error(chunked, 400, "INVALID_ARGUMENT", "");
-  expect_error(c.Post("/v1/jobs", {{"Content-Encoding", "gzip"}}, "\x1f\x8b", "application/json"),
-               400, "INVALID_ARGUMENT", "");
+  auto chunked = [&](const std::string& body) {
+    std::size_t at = 0;
+    return c.Post(
+        "/v1/jobs",
+        [&](std::size_t, httplib::DataSink& sink) {
+          if (at == body.size()) {
+            sink.done();
+            return true;
+          }
+          const std::size_t n = std::min<std::size_t>(64 << 10, body.size() - at);
+          at += n;
+          return sink.write(body.data() + at - n, n);
+        },
+        "application/json");
+  };
+  const auto small = chunked(scene);
+  ASSERT_TRUE(small);
+  EXPECT_EQ(small->status, 200) << small->body;
+  expect_error(chunked(std::string(5 << 20, ' ')), 413, "RESOURCE_EXHAUSTED", "");
   expect_error(c.Put("/v1/jobs", std::string(1000, ' '), "application/json"), 404, "NOT_FOUND", "");
-  // What clients send still works: a body with its length, and none with length 0.
-  const auto ok = c.Post("/v1/jobs", scene, "application/json");
-  ASSERT_TRUE(ok);
-  EXPECT_EQ(ok->status, 200) << ok->body;
-  const std::string id = json::parse(ok->body)["id"];
-  const auto cancel = c.Post(("/v1/jobs/" + id + ":cancel").c_str(), "", "application/json");
-  ASSERT_TRUE(cancel);
-  EXPECT_EQ(cancel->status, 200) << cancel->body;
+  expect_error(c.Get("/v1/jobs/999"), 404, "NOT_FOUND", "");  // its own reply, not a stale one
+  c.set_compress(true);                                       // gzip, Content-Encoding: gzip
+  const auto compressed = c.Post("/v1/jobs", scene, "application/json");
+  ASSERT_TRUE(compressed);
+  EXPECT_EQ(compressed->status, 200) << compressed->body;
+  // 5 MiB of spaces inflate from a few KiB.
+  expect_error(c.Post("/v1/jobs", std::string(5 << 20, ' '), "application/json"), 413,
+               "RESOURCE_EXHAUSTED", "");
 }
 
 // Found by the fuzzer: bootstrap had no upper bound, and a large one exhausted memory.
