@@ -16,6 +16,7 @@
 #include "engine/experiment/scene.h"
 #include "engine/experiment/sweep.h"
 #include "engine/experiment/tap_csv.h"
+#include "proto/tap_convert.h"
 
 namespace edwards::cli {
 namespace {
@@ -282,18 +283,7 @@ void add_taps(CLI::App& app) {
     const bool with_stress = response.taps_size() > 0 && response.taps(0).has_stress();
     std::string out = TapCsvWriter::header(with_stress) + '\n';
     for (const v1::Tap& t : response.taps()) {
-      TapRecord r;
-      r.tap = t.tap();
-      r.phi = t.phi();
-      r.phi_left = t.phi_left();
-      r.phi_right = t.phi_right();
-      r.kinetic_energy = t.kinetic_energy();
-      r.at_rest = t.at_rest();
-      if (t.has_stress()) {
-        r.stress = std::array<double, 4>{t.stress().sxx(), t.stress().sxy(), t.stress().syx(),
-                                         t.stress().syy()};
-      }
-      out += TapCsvWriter::row(r, with_stress);
+      out += TapCsvWriter::row(convert::to_record(t), with_stress);
     }
     std::fwrite(out.data(), 1, out.size(), stdout);
   });

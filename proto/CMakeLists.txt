@@ -34,7 +34,7 @@ target_link_libraries(edwards_proto PUBLIC gRPC::grpc++ protobuf::libprotobuf)
 
 # Hand-written conventions of the API shared by edwardsd and its clients (the generated code
 # stays alone in edwards_proto).
-add_library(edwards_proto_convert STATIC metadata_text.cpp)
+add_library(edwards_proto_convert STATIC metadata_text.cpp tap_convert.cpp)
 target_include_directories(edwards_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(edwards_proto_convert PUBLIC edwards_proto edwards_engine
                       PRIVATE edwards_warnings)

@@ -14,6 +14,7 @@
 #include "engine/experiment/build_world.h"
 #include "engine/experiment/scene.h"
 #include "proto/metadata_text.h"
+#include "proto/tap_convert.h"
 #include "server/log.h"
 #include "server/status_text.h"
 
@@ -139,33 +140,6 @@ void to_proto(const JobRecord& j, v1::Job* out) {
   out->set_taps_total(j.taps_total);
   out->set_taps_done(j.taps_done);
   to_proto(j.summary, out->mutable_summary());
-}
-
-void to_proto(const TapRecord& t, v1::Tap* out) {
-  out->set_tap(t.tap);
-  out->set_phi(t.phi);
-  out->set_phi_left(t.phi_left);
-  out->set_phi_right(t.phi_right);
-  out->set_kinetic_energy(t.kinetic_energy);
-  out->set_at_rest(t.at_rest);
-  if (t.stress) {
-    v1::Stress* s = out->mutable_stress();
-    s->set_sxx((*t.stress)[0]);
-    s->set_sxy((*t.stress)[1]);
-    s->set_syx((*t.stress)[2]);
-    s->set_syy((*t.stress)[3]);
-  }
-  if (t.segregation) {
-    v1::SegregationProfile* p = out->mutable_segregation();
-    p->mutable_heights()->Add(t.segregation->heights.begin(), t.segregation->heights.end());
-    p->mutable_small_below()->Add(t.segregation->small_below.begin(),
-                                  t.segregation->small_below.end());
-    p->mutable_large_below()->Add(t.segregation->large_below.begin(),
-                                  t.segregation->large_below.end());
-  }
-  out->set_time(t.time);
-  out->set_steps(static_cast<std::int64_t>(t.steps));
-  out->set_relaxation_time(t.relaxation_time);
 }
 
 // Label keys and values as in Google Cloud: short, lowercase letters, digits, '_' and '-'
@@ -415,7 +389,7 @@ Status ResultsService::ListTaps(grpc::ServerContext* context, const v1::ListTaps
       c_.store.taps(job.id, static_cast<std::int32_t>(after), page_size > 0 ? page_size + 1 : 0);
   const bool more = page_size > 0 && static_cast<int>(taps.size()) > page_size;
   if (more) taps.pop_back();
-  for (const TapRecord& t : taps) to_proto(t, response->add_taps());
+  for (const TapRecord& t : taps) convert::to_proto(t, response->add_taps());
   if (more) response->set_next_page_token(std::to_string(taps.back().tap));
   return Status::OK;
 }

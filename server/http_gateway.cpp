@@ -3,7 +3,6 @@
 #include <google/protobuf/util/json_util.h>
 #include <httplib.h>
 
-#include <array>
 #include <charconv>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -11,6 +10,7 @@
 
 #include "engine/experiment/tap_csv.h"
 #include "proto/metadata_text.h"
+#include "proto/tap_convert.h"
 #include "server/string_stream.h"
 #include "server/utf8.h"
 
@@ -194,21 +194,6 @@ bool int_param(const httplib::Request& req, httplib::Response& res, const std::s
     return false;
   }
   return true;
-}
-
-TapRecord to_record(const v1::Tap& t) {
-  TapRecord r;
-  r.tap = t.tap();
-  r.phi = t.phi();
-  r.phi_left = t.phi_left();
-  r.phi_right = t.phi_right();
-  r.kinetic_energy = t.kinetic_energy();
-  r.at_rest = t.at_rest();
-  if (t.has_stress()) {
-    r.stress = std::array<double, 4>{t.stress().sxx(), t.stress().sxy(), t.stress().syx(),
-                                     t.stress().syy()};
-  }
-  return r;
 }
 
 }  // namespace
@@ -429,7 +414,7 @@ void HttpGateway::add_routes() {
     const bool with_stress = response.taps_size() > 0 && response.taps(0).has_stress();
     std::string csv = TapCsvWriter::header(with_stress) + '\n';
     for (const v1::Tap& t : response.taps()) {
-      csv += TapCsvWriter::row(to_record(t), with_stress);
+      csv += TapCsvWriter::row(convert::to_record(t), with_stress);
     }
     res.set_content(csv, "text/csv");
   });

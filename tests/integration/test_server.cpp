@@ -9,6 +9,7 @@
 
 #include "engine/experiment/tap_csv.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "proto/tap_convert.h"
 #include "server_process.h"
 #include "storage/sqlite.h"
 #include "tests/unit/temp_dir.h"
@@ -506,19 +507,7 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
     ASSERT_EQ(taps.taps_size(), kAnalysisTaps);
     const std::string csv = dir_.file("job" + j.id() + ".csv");
     TapCsvWriter writer(csv, false);
-    for (const v1::Tap& t : taps.taps()) {
-      TapRecord record;
-      record.tap = t.tap();
-      record.phi = t.phi();
-      record.phi_left = t.phi_left();
-      record.phi_right = t.phi_right();
-      record.kinetic_energy = t.kinetic_energy();
-      record.at_rest = t.at_rest();
-      record.time = t.time();
-      record.steps = static_cast<std::uint64_t>(t.steps());
-      record.relaxation_time = t.relaxation_time();
-      writer.on_tap(record);
-    }
+    for (const v1::Tap& t : taps.taps()) writer.on_tap(convert::to_record(t));
     writer.close();
     series_args += " --series " + j.name() + "=" + csv;
   }
