@@ -6,6 +6,7 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -199,6 +200,70 @@ void fill_analysis(const nlohmann::json& j, v1::Analysis* out) {
     f->set_beta0(*beta0);
     f->set_beta0_stderr(number(fit, "beta0_stderr").value_or(0.0));
   }
+}
+
+// The options of a GetAnalysis request, which do not depend on the stored data: INVALID_ARGUMENT
+// naming the field otherwise. The analysis must use every job (every_series).
+Status analysis_options(grpc::ServerContext* context, const v1::GetAnalysisRequest& request,
+                        const Limits& limits, analysis::AnalyzeOptions& options) {
+  if (request.jobs().empty()) return invalid_argument(context, "jobs", "no jobs given");
+  if (request.jobs_size() > limits.max_analysis_jobs) {
+    return invalid_argument(context, "jobs",
+                            "at most " + std::to_string(limits.max_analysis_jobs) + " jobs");
+  }
+  const std::optional<std::int64_t> reference_id = parse_job_name(request.reference());
+  if (!reference_id) {
+    return invalid_argument(context, "reference",
+                            "'" + request.reference() + "' is not a job name (jobs/ID)");
+  }
+  options.reference = job_name(*reference_id);
+  if (request.discard() < 0) return invalid_argument(context, "discard", "negative");
+  options.discard = static_cast<std::size_t>(request.discard());
+  if (!request.method().empty()) {
+    const auto method = analysis::parse_method(request.method());
+    if (!method) return invalid_argument(context, "method", "kde or logistic");
+    options.method = *method;
+  }
+  options.curves = request.curves();
+  if (request.bootstrap() < 0) return invalid_argument(context, "bootstrap", "negative");
+  if (request.bootstrap() > limits.max_bootstrap) {
+    return invalid_argument(context, "bootstrap",
+                            "at most " + std::to_string(limits.max_bootstrap) + " resamples");
+  }
+  if (request.bootstrap() > 0) options.bootstrap = static_cast<std::size_t>(request.bootstrap());
+  if (request.seed() != 0) options.seed = request.seed();
+  options.every_series = true;
+  return Status::OK;
+}
+
+// The stored taps of every job named, and V_g's test square from the reference's scene:
+// NOT_FOUND for an unknown job; INVALID_ARGUMENT for one named twice or a reference not among
+// them.
+Status analysis_inputs(grpc::ServerContext* context, const Store& store,
+                       const v1::GetAnalysisRequest& request, analysis::AnalyzeOptions& options,
+                       std::vector<analysis::SeriesInput>& inputs) {
+  std::set<std::string> names;
+  for (const std::string& name : request.jobs()) {
+    JobRecord job;
+    if (Status s = find_job(context, store, "jobs", name, job); !s.ok()) return s;
+    analysis::SeriesInput in;
+    in.name = in.source = job_name(job.id);
+    if (!names.insert(in.name).second) {
+      return invalid_argument(context, "jobs", in.name + " is given twice");
+    }
+    for (const TapRecord& t : store.taps(job.id, 0, 0)) {
+      in.phi.push_back(t.phi);
+      if (!t.at_rest) ++in.not_at_rest;
+    }
+    if (in.name == options.reference) {
+      // V_g = A_t x mean phi of the reference: A_t from the reference's test square.
+      const TestVolume square = test_volume_of(parse_scene(nlohmann::json::parse(job.scene_json)));
+      options.test_area = square.size * square.size;
+    }
+    inputs.push_back(std::move(in));
+  }
+  if (!options.test_area) return invalid_argument(context, "reference", "not one of the jobs");
+  return Status::OK;
 }
 
 }  // namespace
@@ -396,50 +461,10 @@ Status ResultsService::ListTaps(grpc::ServerContext* context, const v1::ListTaps
 
 Status ResultsService::GetAnalysis(grpc::ServerContext* context,
                                    const v1::GetAnalysisRequest* request, v1::Analysis* response) {
-  if (request->jobs().empty()) return invalid_argument(context, "jobs", "no jobs given");
   analysis::AnalyzeOptions options;
+  if (Status s = analysis_options(context, *request, c_.limits, options); !s.ok()) return s;
   std::vector<analysis::SeriesInput> inputs;
-  const std::optional<std::int64_t> reference_id = parse_job_name(request->reference());
-  if (!reference_id) {
-    return invalid_argument(context, "reference",
-                            "'" + request->reference() + "' is not a job name (jobs/ID)");
-  }
-  options.reference = job_name(*reference_id);
-  bool reference_listed = false;
-  for (const std::string& name : request->jobs()) {
-    JobRecord job;
-    if (Status s = find_job(context, c_.store, "jobs", name, job); !s.ok()) return s;
-    analysis::SeriesInput in;
-    in.name = in.source = job_name(job.id);
-    for (const TapRecord& t : c_.store.taps(job.id, 0, 0)) {
-      in.phi.push_back(t.phi);
-      if (!t.at_rest) ++in.not_at_rest;
-    }
-    if (job.id == *reference_id) {
-      reference_listed = true;
-      // V_g = A_t x mean phi of the reference: A_t from the reference's test square.
-      const TestVolume square = test_volume_of(parse_scene(nlohmann::json::parse(job.scene_json)));
-      options.test_area = square.size * square.size;
-    }
-    inputs.push_back(std::move(in));
-  }
-  if (!reference_listed) {
-    return invalid_argument(context, "reference", "not one of the jobs");
-  }
-  if (request->discard() < 0) return invalid_argument(context, "discard", "negative");
-  options.discard = static_cast<std::size_t>(request->discard());
-  if (!request->method().empty()) {
-    const auto method = analysis::parse_method(request->method());
-    if (!method) return invalid_argument(context, "method", "kde or logistic");
-    options.method = *method;
-  }
-  options.curves = request->curves();
-  if (request->bootstrap() < 0) return invalid_argument(context, "bootstrap", "negative");
-  if (request->bootstrap() > c_.limits.max_bootstrap) {
-    return invalid_argument(context, "bootstrap",
-                            "at most " + std::to_string(c_.limits.max_bootstrap) + " resamples");
-  }
-  if (request->bootstrap() > 0) options.bootstrap = static_cast<std::size_t>(request->bootstrap());
+  if (Status s = analysis_inputs(context, c_.store, *request, options, inputs); !s.ok()) return s;
   std::int64_t taps = 0;
   for (const analysis::SeriesInput& in : inputs) taps += static_cast<std::int64_t>(in.phi.size());
   if (taps * static_cast<std::int64_t>(options.bootstrap) > c_.limits.max_bootstrap_taps) {
@@ -448,14 +473,15 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
                 std::to_string(taps) + " taps in all, more than the server's limit of " +
                 std::to_string(c_.limits.max_bootstrap_taps) + " resampled taps"};
   }
-  if (request->seed() != 0) options.seed = request->seed();
 
   // Cached by its inputs: the series as read (a job's first n taps never change, resumed or
-  // not) and every option.
-  nlohmann::json key = {{"reference", options.reference},  {"discard", options.discard},
-                        {"method", request->method()},     {"curves", options.curves},
-                        {"bootstrap", options.bootstrap},  {"seed", options.seed},
-                        {"test_area", *options.test_area}, {"series", nlohmann::json::array()}};
+  // not) and every option. every_series keeps out documents cached before it existed, which
+  // may hold series errors.
+  nlohmann::json key = {{"reference", options.reference},   {"discard", options.discard},
+                        {"method", request->method()},      {"curves", options.curves},
+                        {"bootstrap", options.bootstrap},   {"seed", options.seed},
+                        {"test_area", *options.test_area},  {"every_series", true},
+                        {"series", nlohmann::json::array()}};
   for (const analysis::SeriesInput& in : inputs) {
     key["series"].push_back({in.name, in.phi.size()});
   }
@@ -465,6 +491,9 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
   } else {
     try {
       response->set_json(analysis::analyze(inputs, options).json.dump());
+    } catch (const analysis::SeriesNotAnalysable& e) {
+      // Not ready (too few taps yet) or not comparable (no overlap): the request was fine.
+      return {StatusCode::FAILED_PRECONDITION, status_text(e.what())};
     } catch (const std::invalid_argument& e) {
       return invalid_argument(context, "", e.what());
     }

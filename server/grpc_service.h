@@ -22,6 +22,7 @@ struct Limits {
   // bootstrap x taps of every series (more: RESOURCE_EXHAUSTED); both bound its memory and time
   // (200 x 2 x 3000 taps take about 2 s).
   int max_bootstrap = 1000;
+  int max_analysis_jobs = 200;  // GetAnalysis: jobs in one request (more: INVALID_ARGUMENT)
   std::int64_t max_bootstrap_taps = 20'000'000;
 };
 

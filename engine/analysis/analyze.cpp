@@ -237,6 +237,12 @@ json reference_consistency_json(const std::vector<SeriesState>& states, std::siz
   return j;
 }
 
+// Records why a series is left out, or throws it when every series must be analysed.
+void refuse_series(SeriesState& s, const std::string& message, const AnalyzeOptions& options) {
+  if (options.every_series) throw SeriesNotAnalysable(s.input->name, message);
+  s.out["error"] = message;
+}
+
 void validate(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options) {
   std::set<std::string> names;
   for (const auto& in : inputs) {
@@ -301,7 +307,7 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
     if (inputs[i].protocol) s.out["protocol"] = *inputs[i].protocol;
     if (inputs[i].name == options.reference) ref_index = i;
     if (inputs[i].error) {
-      s.out["error"] = *inputs[i].error;
+      refuse_series(s, *inputs[i].error, options);
       continue;
     }
     const std::size_t total = inputs[i].phi.size();
@@ -311,7 +317,7 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
           << " taps, " << (total > options.discard ? total - options.discard : 0)
           << " after discarding " << options.discard << "; at least " << kMinTaps << " are needed";
       s.out["n"] = total > options.discard ? total - options.discard : 0;
-      s.out["error"] = msg.str();
+      refuse_series(s, msg.str(), options);
       continue;
     }
     s.phi.assign(inputs[i].phi.begin() + static_cast<std::ptrdiff_t>(options.discard),
@@ -319,8 +325,10 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
     s.stats = series_statistics(s.phi);
     s.out.update(statistics_json(s.stats, s.phi, options));
     if (!(s.stats.std > 0.0)) {
-      s.out["error"] = "series '" + inputs[i].name + "' (" + inputs[i].source +
-                       "): phi is constant; no density can be estimated";
+      refuse_series(s,
+                    "series '" + inputs[i].name + "' (" + inputs[i].source +
+                        "): phi is constant; no density can be estimated",
+                    options);
       continue;
     }
     if (inputs[i].not_at_rest > 0) {
@@ -419,12 +427,14 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
         s.out["overlap"] = nullptr;
         s.out["beta_rel"] = nullptr;
         s.out["ln_z_rel"] = nullptr;
-        s.out["error"] = "series '" + s.input->name + "' (" + s.input->source +
-                         ") does not overlap the reference '" + options.reference +
-                         "': fewer than " + std::to_string(kMinTapsInOverlap) +
-                         " taps of either lie where both densities exceed 5 % of their maxima"
-                         " (or the samples are separable)" +
-                         joint_error;
+        refuse_series(s,
+                      "series '" + s.input->name + "' (" + s.input->source +
+                          ") does not overlap the reference '" + options.reference +
+                          "': fewer than " + std::to_string(kMinTapsInOverlap) +
+                          " taps of either lie where both densities exceed 5 % of their maxima"
+                          " (or the samples are separable)" +
+                          joint_error,
+                      options);
         continue;
       }
       s.out["overlap"] = overlap_json(*s.overlap);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,23 @@ struct AnalyzeOptions {
   std::size_t points = 200;              ///< grid points of Q in the fit range
   double target_mean_half_width = 1e-4;  ///< for taps_needed: half-width of φ̄'s 95 % CI
   double target_std_relative = 0.05;     ///< for taps_needed: relative half-width of σ's CI
+  /// Throw SeriesNotAnalysable for the first series that cannot be analysed, instead of
+  /// reporting it in the document and analysing the others (the server: its caller asked for
+  /// those jobs and can wait for more taps or drop one).
+  bool every_series = false;
+};
+
+/// A series that the data do not let the analysis use: unreadable, fewer than kMinTaps taps
+/// after discarding, constant φ, or no overlap with the reference. A state of the data, not an
+/// inconsistent option (those are std::invalid_argument).
+class SeriesNotAnalysable : public std::runtime_error {
+ public:
+  SeriesNotAnalysable(std::string series, const std::string& message)
+      : std::runtime_error(message), series_(std::move(series)) {}
+  const std::string& series() const { return series_; }
+
+ private:
+  std::string series_;
 };
 
 struct AnalyzeResult {
@@ -61,7 +79,8 @@ struct AnalyzeResult {
 
 /// Runs the analysis. Throws std::invalid_argument for inconsistent options (unknown
 /// reference name, both or neither of grain_area/test_area, duplicate names, a further
-/// reference that is unknown or the primary one).
+/// reference that is unknown or the primary one), and with `every_series`
+/// SeriesNotAnalysable.
 AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options);
 
 }  // namespace edwards::analysis

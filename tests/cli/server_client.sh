@@ -26,6 +26,8 @@ s["measure"]["test_volume"] = {"x": 0.025, "y": 0.015, "size": 0.05}
 s["protocol"].update({"taps": 4, "period": 0.5, "pulse_accel": 15, "settle": "fixed",
                       "preparation_time": 1.0})
 json.dump(s, open("scene.json", "w"))
+s["protocol"]["taps"] = 50
+json.dump(s, open("fifty.json", "w"))
 s["protocol"]["taps"] = 500
 json.dump(s, open("long.json", "w"))
 s["protocol"]["taps"] = 4
@@ -104,12 +106,18 @@ e taps "${swept[1]}" --csv | cmp - ref.csv || fail "the pulse_accel=15 job diffe
 echo '{"base": {}, "sweep": {"seed": 3}}' > badsweep.json
 expect_error 2 "sweep.seed" e submit badsweep.json
 
-# analyze --jobs: the edwards analyze document, computed by the server on the stored taps.
-rc=0
-e analyze --jobs "$id" --reference "$id" --json > analysis.json 2> /dev/null || rc=$?
+# analyze --jobs: the edwards analyze document, computed by the server on the stored taps
+# (50 taps, the fewest it analyses); a job with fewer is not ready.
+fifty=$(e submit fifty.json)
+e watch "$fifty" 2> /dev/null || fail "watch the 50-tap job"
+e analyze --jobs "$fifty" --reference "$fifty" --bootstrap 20 --json > analysis.json 2> err.txt ||
+  fail "analyze --jobs: $(cat err.txt)"
 python3 -c "
 import json; d = json.load(open('analysis.json'))
-assert d['series'][0]['name'] == 'jobs/$id', d" || fail "analyze --jobs: $(cat analysis.json)"
+assert d['series'][0]['name'] == 'jobs/$fifty' and d['series'][0]['n'] == 50, d" ||
+  fail "analyze --jobs: $(cat analysis.json)"
+expect_error 1 "FAILED_PRECONDITION: series 'jobs/$id'.*at least 50" \
+  e analyze --jobs "$id" --reference "$id"
 rc=0
 e analyze --jobs "$id" --reference "$id" --test-area 0.01 > /dev/null 2> err.txt || rc=$?
 [ $rc -ne 0 ] && grep -q "not available with --jobs" err.txt || fail "analyze --jobs --test-area"

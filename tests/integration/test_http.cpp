@@ -138,12 +138,17 @@ TEST_F(HttpTest, SubmitGetListTapsAndAnalysisAsJson) {
   EXPECT_GE(particle_steps, 30.0 * 4 * 10000);
   EXPECT_EQ(std::fmod(particle_steps, 30.0), 0.0);
 
-  // Four taps are too few to analyse, and the document says so.
-  const auto analysis = c.Get(("/v1/analysis?jobs=" + id + "&reference=" + id).c_str());
-  ASSERT_EQ(analysis->status, 200) << analysis->body;
-  const json a = body(analysis);
-  ASSERT_EQ(a["series"].size(), 1u);
-  EXPECT_EQ(a["series"][0]["name"], "jobs/" + id);
+  // Four taps are too few to analyse: the job is not ready (FAILED_PRECONDITION, naming it),
+  // which is not the request's fault (INVALID_ARGUMENT, naming the field). Both are 400.
+  const std::string analysis = "/v1/analysis?jobs=" + id + "&reference=" + id;
+  const auto not_ready = c.Get(analysis.c_str());
+  expect_error(not_ready, 400, "FAILED_PRECONDITION", "");
+  EXPECT_NE(body(not_ready)["error"]["message"].get<std::string>().find("'jobs/" + id + "'"),
+            std::string::npos)
+      << not_ready->body;
+  expect_error(c.Get((analysis + "&method=simplex").c_str()), 400, "INVALID_ARGUMENT", "method");
+  expect_error(c.Get(("/v1/analysis?jobs=" + id + "," + id + "&reference=" + id).c_str()), 400,
+               "INVALID_ARGUMENT", "jobs");
 }
 
 TEST_F(HttpTest, ErrorsAreJsonWithTheStatusAndField) {

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
@@ -467,9 +468,13 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   nlohmann::json strong = nlohmann::json::parse(test_support::small_scene(kAnalysisTaps, 100));
   nlohmann::json weak = strong;
   weak["protocol"]["pulse_accel"] = 12;
+  // The strong scene measured higher up, in a square half above the pile: a phi far below.
+  nlohmann::json apart = strong;
+  apart["measure"]["test_volume"]["y"] = 0.045;
   const v1::Job a = submit_ok(*jobs, strong.dump());
   const v1::Job b = submit_ok(*jobs, weak.dump());
-  for (const auto& j : {a, b}) {
+  const v1::Job far = submit_ok(*jobs, apart.dump());
+  for (const auto& j : {a, b, far}) {
     ASSERT_EQ(test_support::watch_to_end(*jobs, j.name()).messages.back().state(),
               v1::Job::SUCCEEDED);
   }
@@ -550,8 +555,73 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   twice.set_reference(a.name());
   const grpc::Status refused = results->GetAnalysis(&twice_context, twice, &analysis);
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(trailing_field(twice_context), "jobs");
   EXPECT_NE(refused.error_message().find("jobs/" + a.id()), std::string::npos)
       << refused.error_message();
+
+  // Series that do not overlap: the request is fine, the data do not allow it.
+  grpc::ClientContext apart_context;
+  v1::GetAnalysisRequest not_comparable;
+  not_comparable.add_jobs(a.name());
+  not_comparable.add_jobs(far.name());
+  not_comparable.set_reference(a.name());
+  not_comparable.set_bootstrap(20);
+  const grpc::Status no_overlap = results->GetAnalysis(&apart_context, not_comparable, &analysis);
+  EXPECT_EQ(no_overlap.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(no_overlap.error_message().find("'" + far.name() + "'"), std::string::npos)
+      << no_overlap.error_message();
+  EXPECT_NE(no_overlap.error_message().find("does not overlap"), std::string::npos)
+      << no_overlap.error_message();
+}
+
+// GetAnalysis refusals say whose fault they are: the request's (INVALID_ARGUMENT naming the
+// field, NOT_FOUND) or the data's (FAILED_PRECONDITION naming the job: too few taps yet).
+TEST_F(ServerTest, AnalysisRefusalsTellTheRequestFromTheData) {
+  const auto server = start({"--workers", "1"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  const v1::Job job = submit_ok(*jobs, test_support::small_scene(2, 1));
+  ASSERT_EQ(test_support::watch_to_end(*jobs, job.name()).messages.back().state(),
+            v1::Job::SUCCEEDED);
+  const auto results = v1::Results::NewStub(channel);
+  auto analyse = [&](const std::function<void(v1::GetAnalysisRequest&)>& change,
+                     std::string* field = nullptr) {
+    grpc::ClientContext context;
+    v1::GetAnalysisRequest request;
+    request.add_jobs(job.name());
+    request.set_reference(job.name());
+    change(request);
+    v1::Analysis analysis;
+    const grpc::Status status = results->GetAnalysis(&context, request, &analysis);
+    if (field != nullptr) *field = trailing_field(context);
+    return status;
+  };
+  const grpc::Status not_ready = analyse([](v1::GetAnalysisRequest&) {});
+  EXPECT_EQ(not_ready.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(not_ready.error_message().find("'" + job.name() + "'"), std::string::npos)
+      << not_ready.error_message();
+  EXPECT_NE(not_ready.error_message().find("at least 50"), std::string::npos)
+      << not_ready.error_message();
+  const std::vector<std::pair<std::string, std::function<void(v1::GetAnalysisRequest&)>>> bad = {
+      {"discard", [](v1::GetAnalysisRequest& r) { r.set_discard(-1); }},
+      {"method", [](v1::GetAnalysisRequest& r) { r.set_method("simplex"); }},
+      {"bootstrap", [](v1::GetAnalysisRequest& r) { r.set_bootstrap(1001); }},
+      {"reference", [](v1::GetAnalysisRequest& r) { r.set_reference("jobs/x"); }},
+      {"jobs",
+       [&](v1::GetAnalysisRequest& r) {
+         for (int k = 0; k < 200; ++k) r.add_jobs(job.name());  // 201 in all
+       }},
+  };
+  for (const auto& [name, change] : bad) {
+    std::string field;
+    EXPECT_EQ(analyse(change, &field).error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_EQ(field, name);
+  }
+  const grpc::Status unknown = analyse([](v1::GetAnalysisRequest& r) {
+    r.set_jobs(0, "jobs/999");
+    r.set_reference("jobs/999");
+  });
+  EXPECT_EQ(unknown.error_code(), grpc::StatusCode::NOT_FOUND);
 }
 
 TEST_F(ServerTest, KilledAtRandomMomentsResumesToTheUninterruptedSeries) {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -166,6 +167,36 @@ TEST(AnalysisAnalyze, BadSeriesAreReportedAndTheOthersStillAnalysed) {
   EXPECT_TRUE(find(r.json, "b6500")["beta_rel"].is_number());
   EXPECT_FALSE(r.json["ideal_quadron"].is_null());
   EXPECT_EQ(r.json["ideal_quadron"]["points"], 5);
+}
+
+// The server's mode: a series the data do not let the analysis use is an error naming it.
+TEST(AnalysisAnalyze, EverySeriesThrowsNamingTheFirstThatCannotBeAnalysed) {
+  AnalyzeOptions o = options_for(Method::kKde);
+  o.bootstrap = 5;
+  o.every_series = true;
+  const auto refused = [&](SeriesInput extra) -> SeriesNotAnalysable {
+    std::vector<SeriesInput> in = ladder();
+    in.push_back(std::move(extra));
+    try {
+      analyze(in, o);
+    } catch (const SeriesNotAnalysable& e) {
+      return e;
+    }
+    ADD_FAILURE() << "no SeriesNotAnalysable";
+    return {"", ""};
+  };
+  const SeriesNotAnalysable short_series = refused(quadron_series("short", 6000, 30, 40));
+  EXPECT_EQ(short_series.series(), "short");
+  EXPECT_NE(std::string(short_series.what()).find("at least 50"), std::string::npos);
+  const SeriesNotAnalysable far = refused(quadron_series("far", 200000, 500, 41));
+  EXPECT_EQ(far.series(), "far");
+  EXPECT_NE(std::string(far.what()).find("does not overlap"), std::string::npos);
+  SeriesInput constant = quadron_series("constant", 6000, 100, 42);
+  std::fill(constant.phi.begin(), constant.phi.end(), 0.83);
+  EXPECT_EQ(refused(constant).series(), "constant");
+  o.method = Method::kLogistic;  // the joint fit leaves a separate series out the same way
+  EXPECT_EQ(refused(quadron_series("far", 200000, 500, 41)).series(), "far");
+  EXPECT_NO_THROW(analyze(ladder(), o));
 }
 
 TEST(AnalysisAnalyze, UnusableReferenceIsNotUsable) {
