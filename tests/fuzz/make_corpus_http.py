@@ -51,7 +51,7 @@ SEEDS = {
     "submit_wrong_token": structured("submit", auth="bearer", auth_text="nope",
                                      body=scene_body()),
     "submit_text": structured("submit", auth="token", body=bytes([1]) + string('{"name": ')),
-    "submit_huge": structured("submit", auth="token", body=bytes([3, 70]) + string(" ")),
+    "submit_huge": structured("submit", auth="token", body=bytes([3, 65]) + string(" ")),
     "list": structured("list", params=[("page_size", "2"), ("state", "SUCCEEDED"),
                                        ("label", "sweep=a")]),
     "list_page": structured("list", params=[("page_token", "3")]),

@@ -154,8 +154,12 @@ std::string request_text(ByteReader& in, const RequestContext& context) {
       body = scene.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
       break;
     }
-    case 3: {  // large bodies, up to 6 MiB: the 4 MiB limit is refused with 413
-      const std::size_t size = static_cast<std::size_t>(in.byte() % 97) << 16;
+    case 3: {
+      // Large bodies, to just past the 4 MiB limit (413). Only where a body is read: after a
+      // GET, megabytes would be parsed as further requests a byte at a time (10 s under ASan).
+      const bool reads_body =
+          method == "POST" || method == "PUT" || method == "PATCH" || method == "DELETE";
+      const std::size_t size = static_cast<std::size_t>(in.byte() % (reads_body ? 66 : 2)) << 16;
       std::string unit = in.string();
       if (unit.empty()) unit = " ";
       body.reserve(size);

@@ -24,7 +24,8 @@ struct RequestContext {
 //                  value string; percent-encoded into the query
 //   headers        count byte, then name and value strings (CR, LF removed)
 //   body           kind byte: none; a string; the scene with dotted keys set to JSON values;
-//                  a string repeated to N x 64 KiB; chunked; a Content-Length that lies
+//                  a string repeated to N x 64 KiB (up to 65 with a body-reading method);
+//                  chunked; a Content-Length that lies
 std::string request_text(ByteReader& in, const RequestContext& context);
 
 }  // namespace edwards::fuzz
