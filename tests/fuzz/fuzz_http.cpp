@@ -7,7 +7,8 @@
 //   - the status is 200, 400, 401, 404, 413, 414 or 429 (no 5xx from any input);
 //   - every other status has the error document {"error": {"code", "status", "message",
 //     "field"?}} with code == the status and a non-empty message; JSON routes send JSON;
-//   - a refused request leaves the stored jobs and the queue as they were;
+//   - a refused request leaves the stored jobs and the queue as they were, and each accepted
+//     POST adds at most one job;
 // and no crash, leak or undefined behaviour (ASan, UBSan).
 #include <cstddef>
 #include <cstdint>
@@ -121,7 +122,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const edwards::fuzz::StoredState before = s.state();
   const std::vector<HttpExchange> exchanges = s.gateway().serve(input);
-  bool accepted_post = false;
+  int accepted_posts = 0;  // each may add one job (submit) or end one (cancel)
   static const bool verbose = std::getenv("EDWARDS_FUZZ_VERBOSE") != nullptr;
   for (const HttpExchange& e : exchanges) {
     if (verbose) {
@@ -129,10 +130,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                    e.content_type.c_str(), e.body.c_str());
     }
     check(e);
-    accepted_post = accepted_post || (e.method == "POST" && e.status == 200);
+    if (e.method == "POST" && e.status == 200) ++accepted_posts;
   }
-  if (!accepted_post && s.state() != before) {
-    std::fprintf(stderr, "contract violated: stored jobs changed without an accepted POST\n");
+  const edwards::fuzz::StoredState after = s.state();
+  const std::int64_t added = after.total() - before.total();
+  if ((accepted_posts == 0 && after != before) || added < 0 || added > accepted_posts) {
+    std::fprintf(stderr,
+                 "contract violated: %lld jobs added by %d accepted POSTs (stored jobs may change "
+                 "only by those, one each)\n",
+                 static_cast<long long>(added), accepted_posts);
     std::abort();
   }
   return 0;

@@ -26,6 +26,11 @@ struct StoredState {
   std::map<server::JobState, std::int64_t> jobs;
   std::size_t queued = 0;
   bool operator==(const StoredState&) const = default;
+  std::int64_t total() const {
+    std::int64_t n = 0;
+    for (const auto& [state, count] : jobs) n += count;
+    return n;
+  }
 };
 
 // edwardsd without sockets or engine runs: a real Store on a temporary SQLite file (in
