@@ -3,16 +3,41 @@
 #include <google/protobuf/util/json_util.h>
 #include <httplib.h>
 
-#include <array>
 #include <charconv>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <utility>
 
 #include "engine/experiment/tap_csv.h"
+#include "proto/metadata_text.h"
+#include "proto/tap_convert.h"
+#include "server/string_stream.h"
+#include "server/utf8.h"
 
 namespace edwards::server {
+
+// cpp-httplib's server with its one-request entry point (protected there) made callable, so
+// that a request can come from any Stream, not only from a socket.
+class GatewayServer : public httplib::Server {
+ public:
+  bool serve_one(httplib::Stream& stream, bool close_connection, bool& connection_closed) {
+    return process_request(stream, close_connection, connection_closed, nullptr);
+  }
+  std::size_t keep_alive_max_count() const { return keep_alive_max_count_; }
+};
+
 namespace {
+
+// Where the logger puts the responses of HttpGateway::serve (null outside serve(): the
+// connections of start() are not recorded).
+thread_local std::vector<HttpExchange>* t_exchanges = nullptr;
+
+struct Recording {
+  explicit Recording(std::vector<HttpExchange>& to) { t_exchanges = &to; }
+  ~Recording() { t_exchanges = nullptr; }
+  Recording(const Recording&) = delete;
+  Recording& operator=(const Recording&) = delete;
+};
 
 constexpr const char* kJson = "application/json";
 
@@ -48,7 +73,10 @@ void send_error(httplib::Response& res, grpc::StatusCode code, const std::string
   nlohmann::json error = {{"code", http}, {"status", name}, {"message", message}};
   if (!field.empty()) error["field"] = field;
   res.status = http;
-  res.set_content(nlohmann::json{{"error", error}}.dump(), kJson);
+  // Replace, not throw, should a message quote bytes that are not UTF-8.
+  res.set_content(nlohmann::json{{"error", error}}.dump(-1, ' ', false,
+                                                        nlohmann::json::error_handler_t::replace),
+                  kJson);
 }
 
 // A parameter error found by the gateway itself, before any RPC.
@@ -61,7 +89,7 @@ void send_status(httplib::Response& res, const grpc::ClientContext& context,
   std::string field;
   const auto& md = context.GetServerTrailingMetadata();
   if (const auto it = md.find("field"); it != md.end()) {
-    field.assign(it->second.data(), it->second.size());
+    field = convert::from_metadata({it->second.data(), it->second.size()});
   }
   send_error(res, status.error_code(), status.error_message(), field);
 }
@@ -78,10 +106,80 @@ void send_message(httplib::Response& res, const google::protobuf::Message& messa
   res.set_content(json, kJson);
 }
 
-// The caller's token goes on as gRPC metadata; the service decides.
+// Protobuf cannot send a string field that is not UTF-8 (the RPC would fail as INTERNAL), so
+// the path and every query parameter are checked first: false, and a 400 sent, otherwise.
+bool utf8_request(const httplib::Request& req, httplib::Response& res) {
+  if (!is_utf8(req.path)) {
+    send_invalid(res, "path", "not UTF-8");
+    return false;
+  }
+  for (const auto& [name, value] : req.params) {
+    if (!is_utf8(name)) {
+      send_invalid(res, "query", "a parameter name is not UTF-8");
+      return false;
+    }
+    if (!is_utf8(value)) {
+      send_invalid(res, name, "not UTF-8");
+      return false;
+    }
+  }
+  return true;
+}
+
+// Responses are always whole documents: a Range header is not served (cpp-httplib would cut
+// JSON, errors included, into a 206 or multipart reply). The Request is httplib's own non-const
+// object, handed to the hooks as const.
+void ignore_ranges(const httplib::Request& req) {
+  const_cast<httplib::Request&>(req).ranges.clear();
+}
+
+// The body through cpp-httplib's ContentReader, at most `limit` bytes once any Content-Encoding
+// is undone: httplib 0.11 holds to set_payload_max_length only a body with a Content-Length,
+// and would read a chunked, unsized or compressed one whole. Reading it (rather than refusing
+// it unread) keeps a keep-alive connection in step; past the limit the rest is read and
+// dropped, up to 16 times the limit. False, and the error sent, otherwise.
+bool read_body(const httplib::Request& req, const httplib::ContentReader& reader, std::size_t limit,
+               httplib::Response& res, std::string& body) {
+  std::size_t seen = 0;
+  const auto receive = [&](const char* data, std::size_t n) {
+    seen += n;
+    if (seen <= limit) body.append(data, n);
+    return seen <= 16 * limit;
+  };
+  const bool multipart = req.is_multipart_form_data();
+  const bool read = multipart
+                        ? reader([](const httplib::MultipartFormData&) { return true; }, receive)
+                        : reader(receive);
+  if (seen > limit || res.status == 413) {
+    send_error(res, grpc::StatusCode::RESOURCE_EXHAUSTED, "the request body is too large", "", 413);
+  } else if (!read) {
+    send_error(res, grpc::StatusCode::INVALID_ARGUMENT, "the request body cannot be read");
+  } else if (multipart) {
+    send_error(res, grpc::StatusCode::INVALID_ARGUMENT, "multipart bodies are not accepted");
+  } else {
+    return true;
+  }
+  return false;
+}
+
+// A POST route's handler, given the body that read_body read.
+using BodyHandler =
+    std::function<void(const httplib::Request&, const std::string& body, httplib::Response&)>;
+
+// A route's handler, run after the checks that every request needs.
+httplib::Server::Handler checked(httplib::Server::Handler handler) {
+  return [handler = std::move(handler)](const httplib::Request& req, httplib::Response& res) {
+    if (utf8_request(req, res)) handler(req, res);
+  };
+}
+
+// The caller's token goes on as gRPC metadata; the service decides. A value that metadata
+// cannot hold is no token a client could send: it goes encoded, to fail like a wrong one.
 void forward_auth(const httplib::Request& req, grpc::ClientContext& context) {
   if (req.has_header("Authorization")) {
-    context.AddMetadata("authorization", req.get_header_value("Authorization"));
+    const std::string value = req.get_header_value("Authorization");
+    context.AddMetadata("authorization",
+                        convert::is_metadata_text(value) ? value : convert::to_metadata(value));
   }
 }
 
@@ -98,21 +196,6 @@ bool int_param(const httplib::Request& req, httplib::Response& res, const std::s
   return true;
 }
 
-TapRecord to_record(const v1::Tap& t) {
-  TapRecord r;
-  r.tap = t.tap();
-  r.phi = t.phi();
-  r.phi_left = t.phi_left();
-  r.phi_right = t.phi_right();
-  r.kinetic_energy = t.kinetic_energy();
-  r.at_rest = t.at_rest();
-  if (t.has_stress()) {
-    r.stress = std::array<double, 4>{t.stress().sxx(), t.stress().sxy(), t.stress().syx(),
-                                     t.stress().syy()};
-  }
-  return r;
-}
-
 constexpr std::size_t kHttpThreads = 64;
 
 }  // namespace
@@ -123,7 +206,8 @@ HttpGateway::HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max
       results_(v1::Results::NewStub(channel)),
       health_(grpc::health::v1::Health::NewStub(channel)),
       metrics_(std::move(metrics)),
-      http_(std::make_unique<httplib::Server>()) {
+      http_(std::make_unique<GatewayServer>()),
+      max_body_bytes_(max_body_bytes) {
   http_->set_payload_max_length(max_body_bytes);
   // Without TCP_NODELAY every response waits ~40 ms for the client's delayed ACK (headers
   // and body are separate writes): measured 146 requests/s on one connection before.
@@ -131,6 +215,11 @@ HttpGateway::HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max
   // A keep-alive connection holds a pool thread between its requests; cpp-httplib's default
   // of 8 threads would leave the 9th concurrent client waiting for a free one.
   http_->new_task_queue = [] { return new httplib::ThreadPool(kHttpThreads); };
+  http_->set_logger([](const httplib::Request& req, const httplib::Response& res) {
+    if (t_exchanges == nullptr) return;
+    t_exchanges->push_back({req.method, req.path, res.status, res.get_header_value("Content-Type"),
+                            res.get_header_value("Content-Encoding"), res.body});
+  });
   add_routes();
 }
 
@@ -161,9 +250,31 @@ void HttpGateway::stop() {
   thread_.join();
 }
 
+std::vector<HttpExchange> HttpGateway::serve(std::string_view input) {
+  std::vector<HttpExchange> exchanges;
+  const Recording recording(exchanges);
+  StringStream stream(input);
+  const std::size_t max_requests = http_->keep_alive_max_count();
+  bool closed = false;
+  for (std::size_t i = 0; i < max_requests && !closed && stream.unread() > 0; ++i) {
+    if (!http_->serve_one(stream, i + 1 == max_requests, closed)) break;
+  }
+  return exchanges;
+}
+
 void HttpGateway::add_routes() {
-  // Unknown paths and refused bodies (over the size limit) get the same error document.
+  http_->set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+    ignore_ranges(req);
+    // PRI (the HTTP/2 preface) is the one method httplib reads a body for with no way to
+    // register a bounded reader; nothing serves it.
+    if (req.method != "PRI") return httplib::Server::HandlerResponse::Unhandled;
+    send_error(res, grpc::StatusCode::NOT_FOUND, "PRI " + req.path + ": no such path");
+    return httplib::Server::HandlerResponse::Handled;
+  });
+  // Unknown paths, refused bodies (over the size limit) and requests cpp-httplib cannot parse
+  // get the same error document.
   http_->set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    ignore_ranges(req);
     if (!res.body.empty()) return;
     const int http = res.status;
     if (http == 404) {
@@ -171,10 +282,46 @@ void HttpGateway::add_routes() {
     } else if (http == 413) {
       send_error(res, grpc::StatusCode::RESOURCE_EXHAUSTED, "the request body is too large", "",
                  413);
+    } else if (http == 414) {
+      send_error(res, grpc::StatusCode::INVALID_ARGUMENT,
+                 "the request line is longer than " +
+                     std::to_string(CPPHTTPLIB_REQUEST_URI_MAX_LENGTH) + " bytes",
+                 "", 414);
+    } else if (http == 416) {  // a Range header that does not parse; ranges are not served
+      send_error(res, grpc::StatusCode::INVALID_ARGUMENT, "Range: not a byte range");
+    } else if (http >= 500) {
+      send_error(res, grpc::StatusCode::INTERNAL, "internal error", "", http);
     } else {
       send_error(res, grpc::StatusCode::INVALID_ARGUMENT, "malformed request", "", http);
     }
   });
+  // A handler that throws is a bug; the client still gets the error document.
+  http_->set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
+        std::string what = "unknown exception";
+        try {
+          std::rethrow_exception(error);
+        } catch (const std::exception& e) {
+          what = e.what();
+        } catch (...) {
+        }
+        send_error(res, grpc::StatusCode::INTERNAL, "internal error: " + what);
+      });
+
+  // The routes that put request strings into protobuf messages check them first.
+  const auto get = [this](const std::string& pattern, httplib::Server::Handler handler) {
+    http_->Get(pattern, checked(std::move(handler)));
+  };
+  const auto post = [this](const std::string& pattern, BodyHandler handler) {
+    http_->Post(pattern, [this, handler = std::move(handler)](
+                             const httplib::Request& req, httplib::Response& res,
+                             const httplib::ContentReader& reader) {
+      std::string body;
+      if (read_body(req, reader, max_body_bytes_, res, body) && utf8_request(req, res)) {
+        handler(req, body, res);
+      }
+    });
+  };
 
   http_->Get("/healthz", [this](const httplib::Request&, httplib::Response& res) {
     grpc::ClientContext context;
@@ -191,27 +338,29 @@ void HttpGateway::add_routes() {
     res.set_content(metrics_(), "text/plain; version=0.0.4");
   });
 
-  http_->Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
-    v1::SubmitJobRequest request;
-    request.set_scene_json(req.body);
-    request.set_request_id(req.get_param_value("request_id"));
-    std::int32_t priority = 0;
-    if (!int_param(req, res, "priority", priority)) return;
-    request.set_priority(priority);
-    for (std::size_t i = 0; i < req.get_param_value_count("label"); ++i) {
-      const std::string label = req.get_param_value("label", i);
-      const auto eq = label.find('=');
-      (*request.mutable_labels())[label.substr(0, eq)] =
-          eq == std::string::npos ? "" : label.substr(eq + 1);
-    }
-    grpc::ClientContext context;
-    forward_auth(req, context);
-    v1::Job job;
-    const grpc::Status status = jobs_->SubmitJob(&context, request, &job);
-    status.ok() ? send_message(res, job) : send_status(res, context, status);
-  });
+  post("/v1/jobs",
+       [this](const httplib::Request& req, const std::string& body, httplib::Response& res) {
+         if (!is_utf8(body)) return send_invalid(res, "scene_json", "not UTF-8");
+         v1::SubmitJobRequest request;
+         request.set_scene_json(body);
+         request.set_request_id(req.get_param_value("request_id"));
+         std::int32_t priority = 0;
+         if (!int_param(req, res, "priority", priority)) return;
+         request.set_priority(priority);
+         for (std::size_t i = 0; i < req.get_param_value_count("label"); ++i) {
+           const std::string label = req.get_param_value("label", i);
+           const auto eq = label.find('=');
+           (*request.mutable_labels())[label.substr(0, eq)] =
+               eq == std::string::npos ? "" : label.substr(eq + 1);
+         }
+         grpc::ClientContext context;
+         forward_auth(req, context);
+         v1::Job job;
+         const grpc::Status status = jobs_->SubmitJob(&context, request, &job);
+         status.ok() ? send_message(res, job) : send_status(res, context, status);
+       });
 
-  http_->Get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
+  get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
     v1::ListJobsRequest request;
     std::int32_t page_size = 0;
     if (!int_param(req, res, "page_size", page_size)) return;
@@ -220,8 +369,9 @@ void HttpGateway::add_routes() {
     request.set_label(req.get_param_value("label"));
     if (req.has_param("state")) {
       v1::Job::State state;
-      if (!v1::Job::State_Parse(req.get_param_value("state"), &state)) {
-        send_invalid(res, "state", "'" + req.get_param_value("state") + "' is not a job state");
+      const std::string name = req.get_param_value("state");
+      if (!v1::Job::State_Parse(name, &state)) {
+        send_invalid(res, "state", std::string("'").append(name).append("' is not a job state"));
         return;
       }
       request.set_state(state);
@@ -232,7 +382,7 @@ void HttpGateway::add_routes() {
     status.ok() ? send_message(res, response) : send_status(res, context, status);
   });
 
-  http_->Get(R"(/v1/jobs/([^/:]+))", [this](const httplib::Request& req, httplib::Response& res) {
+  get(R"(/v1/jobs/([^/:]+))", [this](const httplib::Request& req, httplib::Response& res) {
     v1::GetJobRequest request;
     request.set_name("jobs/" + req.matches[1].str());
     grpc::ClientContext context;
@@ -241,44 +391,43 @@ void HttpGateway::add_routes() {
     status.ok() ? send_message(res, job) : send_status(res, context, status);
   });
 
-  http_->Post(R"(/v1/jobs/([^/:]+):cancel)",
-              [this](const httplib::Request& req, httplib::Response& res) {
-                v1::CancelJobRequest request;
-                request.set_name("jobs/" + req.matches[1].str());
-                grpc::ClientContext context;
-                forward_auth(req, context);
-                v1::Job job;
-                const grpc::Status status = jobs_->CancelJob(&context, request, &job);
-                status.ok() ? send_message(res, job) : send_status(res, context, status);
-              });
+  post(R"(/v1/jobs/([^/:]+):cancel)",
+       [this](const httplib::Request& req, const std::string&, httplib::Response& res) {
+         v1::CancelJobRequest request;
+         request.set_name("jobs/" + req.matches[1].str());
+         grpc::ClientContext context;
+         forward_auth(req, context);
+         v1::Job job;
+         const grpc::Status status = jobs_->CancelJob(&context, request, &job);
+         status.ok() ? send_message(res, job) : send_status(res, context, status);
+       });
 
-  http_->Get(R"(/v1/jobs/([^/:]+)/taps)",
-             [this](const httplib::Request& req, httplib::Response& res) {
-               v1::ListTapsRequest request;
-               request.set_parent("jobs/" + req.matches[1].str());
-               std::int32_t page_size = 0;
-               if (!int_param(req, res, "page_size", page_size)) return;
-               request.set_page_size(page_size);
-               request.set_page_token(req.get_param_value("page_token"));
-               const std::string format = req.get_param_value("format");
-               if (!format.empty() && format != "csv" && format != "json") {
-                 send_invalid(res, "format", "csv or json");
-                 return;
-               }
-               grpc::ClientContext context;
-               v1::ListTapsResponse response;
-               const grpc::Status status = results_->ListTaps(&context, request, &response);
-               if (!status.ok()) return send_status(res, context, status);
-               if (format != "csv") return send_message(res, response);
-               const bool with_stress = response.taps_size() > 0 && response.taps(0).has_stress();
-               std::string csv = TapCsvWriter::header(with_stress) + '\n';
-               for (const v1::Tap& t : response.taps()) {
-                 csv += TapCsvWriter::row(to_record(t), with_stress);
-               }
-               res.set_content(csv, "text/csv");
-             });
+  get(R"(/v1/jobs/([^/:]+)/taps)", [this](const httplib::Request& req, httplib::Response& res) {
+    v1::ListTapsRequest request;
+    request.set_parent("jobs/" + req.matches[1].str());
+    std::int32_t page_size = 0;
+    if (!int_param(req, res, "page_size", page_size)) return;
+    request.set_page_size(page_size);
+    request.set_page_token(req.get_param_value("page_token"));
+    const std::string format = req.get_param_value("format");
+    if (!format.empty() && format != "csv" && format != "json") {
+      send_invalid(res, "format", "csv or json");
+      return;
+    }
+    grpc::ClientContext context;
+    v1::ListTapsResponse response;
+    const grpc::Status status = results_->ListTaps(&context, request, &response);
+    if (!status.ok()) return send_status(res, context, status);
+    if (format != "csv") return send_message(res, response);
+    const bool with_stress = response.taps_size() > 0 && response.taps(0).has_stress();
+    std::string csv = TapCsvWriter::header(with_stress) + '\n';
+    for (const v1::Tap& t : response.taps()) {
+      csv += TapCsvWriter::row(convert::to_record(t), with_stress);
+    }
+    res.set_content(csv, "text/csv");
+  });
 
-  http_->Get("/v1/analysis", [this](const httplib::Request& req, httplib::Response& res) {
+  get("/v1/analysis", [this](const httplib::Request& req, httplib::Response& res) {
     v1::GetAnalysisRequest request;
     const std::string jobs = req.get_param_value("jobs");
     for (std::size_t start = 0; start < jobs.size();) {
@@ -312,6 +461,21 @@ void HttpGateway::add_routes() {
     if (!status.ok()) return send_status(res, context, status);
     res.set_content(analysis.json(), kJson);  // the `edwards analyze` document itself
   });
+
+  // Bodies sent where no route takes one are read too (bounded) before the 404, so that the
+  // connection stays in step. ("[\s\S]*": '.' does not match a decoded %0A.)
+  const auto no_route = [this](const httplib::Request& req, httplib::Response& res,
+                               const httplib::ContentReader& reader) {
+    std::string body;
+    if (read_body(req, reader, max_body_bytes_, res, body)) {
+      send_error(res, grpc::StatusCode::NOT_FOUND, req.method + " " + req.path + ": no such path");
+    }
+  };
+  const std::string any = R"([\s\S]*)";
+  http_->Post(any, no_route);
+  http_->Put(any, no_route);
+  http_->Patch(any, no_route);
+  http_->Delete(any, no_route);
 }
 
 }  // namespace edwards::server

@@ -52,6 +52,22 @@ class HttpTest : public ::testing::Test {
     return {};
   }
 
+  // An error document with this status, name and (when not empty) field.
+  static void expect_error(const httplib::Result& r, int code, const std::string& status,
+                           const std::string& field) {
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, code) << r->body;
+    const json doc = json::parse(r->body, nullptr, false);
+    ASSERT_TRUE(doc.contains("error")) << r->body;
+    const json& e = doc["error"];
+    EXPECT_EQ(e["code"], code);
+    EXPECT_EQ(e["status"], status);
+    EXPECT_FALSE(e["message"].get<std::string>().empty()) << r->body;
+    if (!field.empty()) {
+      EXPECT_EQ(e.value("field", ""), field) << r->body;
+    }
+  }
+
   TempDir dir_;
 };
 
@@ -125,29 +141,22 @@ TEST_F(HttpTest, SubmitGetListTapsAndAnalysisAsJson) {
   EXPECT_GE(particle_steps, 30.0 * 4 * 10000);
   EXPECT_EQ(std::fmod(particle_steps, 30.0), 0.0);
 
-  // Four taps are too few to analyse, and the document says so.
-  const auto analysis = c.Get(("/v1/analysis?jobs=" + id + "&reference=" + id).c_str());
-  ASSERT_EQ(analysis->status, 200) << analysis->body;
-  const json a = body(analysis);
-  ASSERT_EQ(a["series"].size(), 1u);
-  EXPECT_EQ(a["series"][0]["name"], "jobs/" + id);
+  // Four taps are too few to analyse: the job is not ready (FAILED_PRECONDITION, naming it),
+  // which is not the request's fault (INVALID_ARGUMENT, naming the field). Both are 400.
+  const std::string analysis = "/v1/analysis?jobs=" + id + "&reference=" + id;
+  const auto not_ready = c.Get(analysis.c_str());
+  expect_error(not_ready, 400, "FAILED_PRECONDITION", "");
+  EXPECT_NE(body(not_ready)["error"]["message"].get<std::string>().find("'jobs/" + id + "'"),
+            std::string::npos)
+      << not_ready->body;
+  expect_error(c.Get((analysis + "&method=simplex").c_str()), 400, "INVALID_ARGUMENT", "method");
+  expect_error(c.Get(("/v1/analysis?jobs=" + id + "," + id + "&reference=" + id).c_str()), 400,
+               "INVALID_ARGUMENT", "jobs");
 }
 
 TEST_F(HttpTest, ErrorsAreJsonWithTheStatusAndField) {
   const auto server = start({"--max-grains", "20"});
   auto c = client(*server);
-  auto expect_error = [](const httplib::Result& r, int code, const std::string& status,
-                         const std::string& field) {
-    ASSERT_TRUE(r);
-    EXPECT_EQ(r->status, code) << r->body;
-    const json e = json::parse(r->body)["error"];
-    EXPECT_EQ(e["code"], code);
-    EXPECT_EQ(e["status"], status);
-    EXPECT_FALSE(e["message"].get<std::string>().empty());
-    if (!field.empty()) {
-      EXPECT_EQ(e["field"], field) << r->body;
-    }
-  };
   json scene = json::parse(test_support::small_scene(kTaps, 1));
   scene["grains"] = {{{"count", 10}, {"sides", 10}, {"circumradius", 0.009}}};
   scene["time_step"] = -1e-5;
@@ -199,6 +208,126 @@ TEST_F(HttpTest, TheTokenIsTheAuthorizationHeader) {
       c.Post(cancel.c_str(), {{"Authorization", "Bearer t0ken"}}, "", "application/json")->status,
       200);
   EXPECT_EQ(wait_until_ended(c, id)["state"], "CANCELLED");
+}
+
+// Found by tests/fuzz/fuzz_http: a scene key holding a control character went into the
+// trailing metadata `field`, and gRPC aborted edwardsd on that metadata; a key holding NUL cut
+// the message to nothing.
+TEST_F(HttpTest, ControlCharactersInAKeyAreNamedAndTheServerStaysUp) {
+  const auto server = start();
+  auto c = client(*server);
+  json scene = json::parse(test_support::small_scene(kTaps, 1));
+  scene[std::string("tme_step\x04")] = 0.01;
+  const auto r = c.Post("/v1/jobs", scene.dump(), "application/json");
+  ASSERT_TRUE(r) << "edwardsd died";
+  expect_error(r, 400, "INVALID_ARGUMENT", std::string("tme_step\x04"));
+  EXPECT_NE(json::parse(r->body)["error"]["message"].get<std::string>().find("tme_step\\x04"),
+            std::string::npos)
+      << r->body;
+  json nul = json::parse(test_support::small_scene(kTaps, 1));
+  nul[std::string("\0rotocol", 8)] = 1;
+  expect_error(c.Post("/v1/jobs", nul.dump(), "application/json"), 400, "INVALID_ARGUMENT",
+               std::string("\0rotocol", 8));
+  const auto health = c.Get("/healthz");
+  ASSERT_TRUE(health) << "edwardsd died";
+  EXPECT_EQ(health->status, 200);
+}
+
+// Found by the fuzzer: protobuf refuses to send a string field that is not UTF-8, and such
+// a query parameter, path or body was a 500.
+TEST_F(HttpTest, TextThatIsNotUtf8IsRefusedNamingWhere) {
+  const auto server = start();
+  auto c = client(*server);
+  expect_error(c.Get("/v1/jobs?page_token=%CD%FF"), 400, "INVALID_ARGUMENT", "page_token");
+  expect_error(c.Get("/v1/jobs/%FF"), 400, "INVALID_ARGUMENT", "path");
+  expect_error(c.Get("/v1/analysis?jobs=1&reference=%C0%80"), 400, "INVALID_ARGUMENT", "reference");
+  expect_error(c.Post("/v1/jobs", "{\"name\": \"\xff\"}", "application/json"), 400,
+               "INVALID_ARGUMENT", "scene_json");
+  expect_error(
+      c.Post("/v1/jobs?label=a%3D%FF", test_support::small_scene(kTaps, 1), "application/json"),
+      400, "INVALID_ARGUMENT", "label");
+}
+
+// Found by the fuzzer: the header went on as gRPC metadata, on which gRPC aborts the process
+// unless it is printable ASCII.
+TEST_F(HttpTest, AnAuthorizationHeaderThatIsNotAsciiIsUnauthenticated) {
+  std::ofstream(dir_.file("token")) << "t0ken\n";
+  const auto server = start({"--token-file", dir_.file("token")});
+  auto c = client(*server);
+  const std::string scene = test_support::small_scene(kTaps, 1);
+  expect_error(
+      c.Post("/v1/jobs", {{"Authorization", "Bearer \x01t0ken\xff"}}, scene, "application/json"),
+      401, "UNAUTHENTICATED", "");
+  expect_error(
+      c.Post("/v1/jobs/1:cancel", {{"Authorization", "Bearer \xc3\xa9"}}, "", "application/json"),
+      401, "UNAUTHENTICATED", "");
+  const auto health = c.Get("/healthz");
+  ASSERT_TRUE(health) << "edwardsd died";
+  EXPECT_EQ(health->status, 200);
+}
+
+// Found with the fuzzer's harness: cpp-httplib served Range headers, cutting JSON (errors too)
+// into 206 and multipart replies, and answered an unparsable one with 416.
+TEST_F(HttpTest, RangeHeadersStillGetWholeDocuments) {
+  const auto server = start();
+  auto c = client(*server);
+  const auto list = c.Get("/v1/jobs", {{"Range", "bytes=0-5"}});
+  ASSERT_TRUE(list);
+  EXPECT_EQ(list->status, 200);
+  EXPECT_TRUE(json::parse(list->body).contains("jobs")) << list->body;
+  expect_error(c.Get("/v1/jobs/999", {{"Range", "bytes=0-5,8-9"}}), 404, "NOT_FOUND", "");
+  expect_error(c.Get("/v1/jobs", {{"Range", "bytes=zz"}}), 400, "INVALID_ARGUMENT", "");
+}
+
+// Found with the fuzzer's harness: cpp-httplib 0.11 holds a body to the 4 MiB limit only when
+// it has a Content-Length; a chunked or compressed one it read (and inflated) whole. Bodies are
+// read through a bounded reader now, whatever their framing.
+TEST_F(HttpTest, EveryBodyIsHeldToTheLimitWhateverItsFraming) {
+  const auto server = start();
+  auto c = client(*server);
+  c.set_keep_alive(true);  // and the connection stays in step
+  const std::string scene = test_support::small_scene(kTaps, 1);
+  auto chunked = [&](const std::string& body) {
+    std::size_t at = 0;
+    return c.Post(
+        "/v1/jobs",
+        [&](std::size_t, httplib::DataSink& sink) {
+          if (at == body.size()) {
+            sink.done();
+            return true;
+          }
+          const std::size_t n = std::min<std::size_t>(64 << 10, body.size() - at);
+          at += n;
+          return sink.write(body.data() + at - n, n);
+        },
+        "application/json");
+  };
+  const auto small = chunked(scene);
+  ASSERT_TRUE(small);
+  EXPECT_EQ(small->status, 200) << small->body;
+  expect_error(chunked(std::string(5 << 20, ' ')), 413, "RESOURCE_EXHAUSTED", "");
+  expect_error(c.Put("/v1/jobs", std::string(1000, ' '), "application/json"), 404, "NOT_FOUND", "");
+  expect_error(c.Get("/v1/jobs/999"), 404, "NOT_FOUND", "");  // its own reply, not a stale one
+  c.set_compress(true);                                       // gzip, Content-Encoding: gzip
+  const auto compressed = c.Post("/v1/jobs", scene, "application/json");
+  ASSERT_TRUE(compressed);
+  EXPECT_EQ(compressed->status, 200) << compressed->body;
+  // 5 MiB of spaces inflate from a few KiB.
+  expect_error(c.Post("/v1/jobs", std::string(5 << 20, ' '), "application/json"), 413,
+               "RESOURCE_EXHAUSTED", "");
+}
+
+// Found by the fuzzer: bootstrap had no upper bound, and a large one exhausted memory.
+TEST_F(HttpTest, BootstrapHasAnUpperBound) {
+  const auto server = start();
+  auto c = client(*server);
+  const auto submitted =
+      c.Post("/v1/jobs", test_support::small_scene(kTaps, 1), "application/json");
+  ASSERT_TRUE(submitted);
+  const std::string id = json::parse(submitted->body)["id"];
+  expect_error(
+      c.Get(("/v1/analysis?jobs=" + id + "&reference=" + id + "&bootstrap=2000000").c_str()), 400,
+      "INVALID_ARGUMENT", "bootstrap");
 }
 
 }  // namespace

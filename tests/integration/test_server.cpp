@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
@@ -10,6 +11,7 @@
 #include "engine/experiment/tap_csv.h"
 #include "engine/version.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "proto/tap_convert.h"
 #include "server_process.h"
 #include "storage/sqlite.h"
 #include "tests/unit/temp_dir.h"
@@ -203,6 +205,28 @@ TEST_F(ServerTest, ListJobsPagesAndFilters) {
   EXPECT_EQ(jobs->ListJobs(&context, bad, &response).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(trailing_field(context), "page_token");
+}
+
+// Found by tests/fuzz/fuzz_http: the unknown key went into the trailing metadata `field` as it
+// was, and gRPC aborts the process on metadata that is not printable ASCII. It goes
+// percent-encoded now (convert::to_metadata).
+TEST_F(ServerTest, AnUnknownKeyThatMetadataCannotHoldIsPercentEncoded) {
+  const auto server = start({"--workers", "1"});
+  const auto jobs = v1::Jobs::NewStub(server->channel());
+  nlohmann::json scene = nlohmann::json::parse(test_support::small_scene(1, 1));
+  scene["t\x01me_st\xc3\xa9p%"] = 1;
+  grpc::ClientContext context;
+  v1::SubmitJobRequest request;
+  request.set_scene_json(scene.dump());
+  v1::Job job;
+  const grpc::Status status = jobs->SubmitJob(&context, request, &job);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(trailing_field(context), "t%01me_st%C3%A9p%25");
+  EXPECT_NE(status.error_message().find("t\\x01me_st\xc3\xa9p%: unknown key"), std::string::npos)
+      << status.error_message();
+  grpc::ClientContext alive;
+  v1::ListJobsResponse response;
+  EXPECT_TRUE(jobs->ListJobs(&alive, v1::ListJobsRequest(), &response).ok()) << "edwardsd died";
 }
 
 TEST_F(ServerTest, RetriedSubmitWithTheSameRequestIdReturnsTheSameJob) {
@@ -447,9 +471,13 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   nlohmann::json strong = nlohmann::json::parse(test_support::small_scene(kAnalysisTaps, 100));
   nlohmann::json weak = strong;
   weak["protocol"]["pulse_accel"] = 12;
+  // The strong scene measured higher up, in a square half above the pile: a phi far below.
+  nlohmann::json apart = strong;
+  apart["measure"]["test_volume"]["y"] = 0.045;
   const v1::Job a = submit_ok(*jobs, strong.dump());
   const v1::Job b = submit_ok(*jobs, weak.dump());
-  for (const auto& j : {a, b}) {
+  const v1::Job far = submit_ok(*jobs, apart.dump());
+  for (const auto& j : {a, b, far}) {
     ASSERT_EQ(test_support::watch_to_end(*jobs, j.name()).messages.back().state(),
               v1::Job::SUCCEEDED);
   }
@@ -487,19 +515,7 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
     ASSERT_EQ(taps.taps_size(), kAnalysisTaps);
     const std::string csv = dir_.file("job" + j.id() + ".csv");
     TapCsvWriter writer(csv, false);
-    for (const v1::Tap& t : taps.taps()) {
-      TapRecord record;
-      record.tap = t.tap();
-      record.phi = t.phi();
-      record.phi_left = t.phi_left();
-      record.phi_right = t.phi_right();
-      record.kinetic_energy = t.kinetic_energy();
-      record.at_rest = t.at_rest();
-      record.time = t.time();
-      record.steps = static_cast<std::uint64_t>(t.steps());
-      record.relaxation_time = t.relaxation_time();
-      writer.on_tap(record);
-    }
+    for (const v1::Tap& t : taps.taps()) writer.on_tap(convert::to_record(t));
     writer.close();
     // The server labels each job by its scene's protocol.
     series_args += " --series " + j.name() + "=" + csv + " --protocol " + j.name() + "=negative_g";
@@ -545,8 +561,73 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   twice.set_reference(a.name());
   const grpc::Status refused = results->GetAnalysis(&twice_context, twice, &analysis);
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(trailing_field(twice_context), "jobs");
   EXPECT_NE(refused.error_message().find("jobs/" + a.id()), std::string::npos)
       << refused.error_message();
+
+  // Series that do not overlap: the request is fine, the data do not allow it.
+  grpc::ClientContext apart_context;
+  v1::GetAnalysisRequest not_comparable;
+  not_comparable.add_jobs(a.name());
+  not_comparable.add_jobs(far.name());
+  not_comparable.set_reference(a.name());
+  not_comparable.set_bootstrap(20);
+  const grpc::Status no_overlap = results->GetAnalysis(&apart_context, not_comparable, &analysis);
+  EXPECT_EQ(no_overlap.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(no_overlap.error_message().find("'" + far.name() + "'"), std::string::npos)
+      << no_overlap.error_message();
+  EXPECT_NE(no_overlap.error_message().find("does not overlap"), std::string::npos)
+      << no_overlap.error_message();
+}
+
+// GetAnalysis refusals say whose fault they are: the request's (INVALID_ARGUMENT naming the
+// field, NOT_FOUND) or the data's (FAILED_PRECONDITION naming the job: too few taps yet).
+TEST_F(ServerTest, AnalysisRefusalsTellTheRequestFromTheData) {
+  const auto server = start({"--workers", "1"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  const v1::Job job = submit_ok(*jobs, test_support::small_scene(2, 1));
+  ASSERT_EQ(test_support::watch_to_end(*jobs, job.name()).messages.back().state(),
+            v1::Job::SUCCEEDED);
+  const auto results = v1::Results::NewStub(channel);
+  auto analyse = [&](const std::function<void(v1::GetAnalysisRequest&)>& change,
+                     std::string* field = nullptr) {
+    grpc::ClientContext context;
+    v1::GetAnalysisRequest request;
+    request.add_jobs(job.name());
+    request.set_reference(job.name());
+    change(request);
+    v1::Analysis analysis;
+    const grpc::Status status = results->GetAnalysis(&context, request, &analysis);
+    if (field != nullptr) *field = trailing_field(context);
+    return status;
+  };
+  const grpc::Status not_ready = analyse([](v1::GetAnalysisRequest&) {});
+  EXPECT_EQ(not_ready.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(not_ready.error_message().find("'" + job.name() + "'"), std::string::npos)
+      << not_ready.error_message();
+  EXPECT_NE(not_ready.error_message().find("at least 50"), std::string::npos)
+      << not_ready.error_message();
+  const std::vector<std::pair<std::string, std::function<void(v1::GetAnalysisRequest&)>>> bad = {
+      {"discard", [](v1::GetAnalysisRequest& r) { r.set_discard(-1); }},
+      {"method", [](v1::GetAnalysisRequest& r) { r.set_method("simplex"); }},
+      {"bootstrap", [](v1::GetAnalysisRequest& r) { r.set_bootstrap(1001); }},
+      {"reference", [](v1::GetAnalysisRequest& r) { r.set_reference("jobs/x"); }},
+      {"jobs",
+       [&](v1::GetAnalysisRequest& r) {
+         for (int k = 0; k < 200; ++k) r.add_jobs(job.name());  // 201 in all
+       }},
+  };
+  for (const auto& [name, change] : bad) {
+    std::string field;
+    EXPECT_EQ(analyse(change, &field).error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_EQ(field, name);
+  }
+  const grpc::Status unknown = analyse([](v1::GetAnalysisRequest& r) {
+    r.set_jobs(0, "jobs/999");
+    r.set_reference("jobs/999");
+  });
+  EXPECT_EQ(unknown.error_code(), grpc::StatusCode::NOT_FOUND);
 }
 
 TEST_F(ServerTest, KilledAtRandomMomentsResumesToTheUninterruptedSeries) {
