@@ -1,7 +1,11 @@
 #include "tests/fuzz/http/service.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <random>
 #include <stdexcept>
 
@@ -23,14 +27,40 @@ constexpr const char* kScene = R"({
               "test_volume": {"x": 0.025, "y": 0.015, "size": 0.05}}
 })";
 
+constexpr const char* kDirectoryPrefix = "edwards-fuzz-http-";
+
+// The directory of this process's database, removed at exit (the Service itself lives to the
+// end: gRPC threads use it until then).
+std::filesystem::path g_directory;
+
+void remove_directory() {
+  std::error_code ec;
+  std::filesystem::remove_all(g_directory, ec);
+}
+
+// Directories left by runs that did not exit (a crash, a kill): those whose process is gone.
+void remove_stale_directories(const std::filesystem::path& base) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(base, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(kDirectoryPrefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + std::strlen(kDirectoryPrefix), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::filesystem::remove_all(entry.path(), ec);
+    }
+  }
+}
+
 std::filesystem::path fresh_directory() {
   const std::filesystem::path shm = "/dev/shm";
   const std::filesystem::path base =
       std::filesystem::is_directory(shm) ? shm : std::filesystem::temp_directory_path();
-  const auto dir = base / ("edwards-fuzz-http-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
+  remove_stale_directories(base);
+  g_directory = base / (kDirectoryPrefix + std::to_string(::getpid()));
+  std::filesystem::remove_all(g_directory);
+  std::filesystem::create_directories(g_directory);
+  std::atexit(remove_directory);
+  return g_directory;
 }
 
 TapRecord tap_record(std::int32_t tap, double phi, bool stress) {
