@@ -14,7 +14,10 @@ command -v wrk > /dev/null || apt-get install -y wrk > /dev/null
 work=$(mktemp -d)
 pid=""
 cleanup() {
-  if [ -n "$pid" ]; then kill -9 "$pid" 2> /dev/null || true; fi
+  if [ -n "$pid" ]; then
+    kill -9 "$pid" 2> /dev/null || true
+    wait "$pid" 2> /dev/null || true
+  fi
   rm -rf "$work"
 }
 trap cleanup EXIT
