@@ -147,16 +147,9 @@ done
 e merge --db server.sqlite array/tasks/task-0.sqlite array/tasks/task-1.sqlite --label run=c1 \
   > merge1.txt || fail "merge: $(cat merge1.txt)"
 [ "$(grep -c 'merged as jobs/' merge1.txt)" -eq 2 ] || fail "merge: $(cat merge1.txt)"
-"$bin/edwardsd" --db server.sqlite --grpc 127.0.0.1:0 --http 127.0.0.1:0 --workers 1 \
-  2> server.log &
-pid=$!
-http=""
-for _ in $(seq 1 400); do
-  http=$(grep -o 'HTTP listening on [0-9.:]*' server.log | awk '{print $4}' || true)
-  [ -n "$http" ] && break
-  sleep 0.05
-done
-[ -n "$http" ] || fail "edwardsd did not start"
+source "$src/tests/cli/lib.bash"
+start_edwardsd server.log --db server.sqlite --grpc 127.0.0.1:0 --http 127.0.0.1:0 --workers 1
+http=$http_addr
 e merge --db server.sqlite --label run=c1 array/tasks/task-*.sqlite > merge2.txt ||
   fail "merge while edwardsd runs: $(cat merge2.txt)"
 [ "$(grep -c 'already merged as' merge2.txt)" -eq 2 ] && [ "$(grep -c ': merged as' merge2.txt)" -eq 1 ] ||

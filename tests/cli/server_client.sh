@@ -36,16 +36,9 @@ json.dump(s, open("bad.json", "w"))
 PY
 
 echo s3cret > token
-"$bin/edwardsd" --db server.sqlite --grpc 127.0.0.1:0 --workers 1 --token-file token \
-  2> server.log &
-pid=$!
-addr=""
-for _ in $(seq 1 400); do
-  addr=$(grep -o 'gRPC listening on [0-9.:]*' server.log | awk '{print $4}' || true)
-  [ -n "$addr" ] && break
-  sleep 0.05
-done
-[ -n "$addr" ] || fail "edwardsd did not start"
+source "$src/tests/cli/lib.bash"
+start_edwardsd server.log --db server.sqlite --grpc 127.0.0.1:0 --workers 1 --token-file token
+addr=$grpc_addr
 e() { "$bin/edwards" --server "$addr" "$@"; }
 
 expect_error() {  # EXIT_CODE PATTERN COMMAND...: fails with that code and one line naming PATTERN
