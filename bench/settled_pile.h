@@ -22,12 +22,14 @@ inline Scene paper_pile_scene() {
   return s;
 }
 
-inline std::unique_ptr<World> settled_paper_pile() {
+// Threads only change the speed: the state is the same for every count.
+inline std::unique_ptr<World> settled_paper_pile(int threads = 1) {
   const char* v = std::getenv("EDWARDS_BENCH_SETTLE_STEPS");
   const long steps = v != nullptr ? std::atol(v) : 60000;
-  const std::string cache = std::string(EDWARDS_BINARY_DIR) + "/bench_pile_settled_" +
-                            std::to_string(steps) + ".ckpt";
-  const Scene scene = paper_pile_scene();
+  const std::string cache =
+      std::string(EDWARDS_BINARY_DIR) + "/bench_pile_settled_" + std::to_string(steps) + ".ckpt";
+  Scene scene = paper_pile_scene();
+  scene.threads = threads;
   auto world = std::make_unique<World>(build_world(scene));
   std::ifstream in(cache, std::ios::binary);
   if (in) {

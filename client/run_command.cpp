@@ -46,7 +46,9 @@ double seconds_since(Clock::time_point t) {
 class PlainProgress {
  public:
   PlainProgress(double duration, int bodies)
-      : duration_(duration), bodies_(bodies), terminal_(isatty(STDERR_FILENO) == 1),
+      : duration_(duration),
+        bodies_(bodies),
+        terminal_(isatty(STDERR_FILENO) == 1),
         start_(Clock::now()) {}
 
   void report(const World& world) {
@@ -84,8 +86,11 @@ class PlainProgress {
 class TapProgress {
  public:
   TapProgress(const World& world, int taps_total, int taps_before)
-      : world_(world), taps_total_(taps_total), taps_before_(taps_before),
-        terminal_(isatty(STDERR_FILENO) == 1), start_(Clock::now()),
+      : world_(world),
+        taps_total_(taps_total),
+        taps_before_(taps_before),
+        terminal_(isatty(STDERR_FILENO) == 1),
+        start_(Clock::now()),
         start_steps_(world.step_count()) {}
 
   void on_tap(const TapRecord& tap) {
@@ -111,8 +116,7 @@ class TapProgress {
       char buffer[160];
       if (phi_.size() >= 2) {
         const double s = analysis::standard_deviation(phi_);
-        const analysis::Interval ci =
-            analysis::mean_ci95(m, s, static_cast<double>(phi_.size()));
+        const analysis::Interval ci = analysis::mean_ci95(m, s, static_cast<double>(phi_.size()));
         std::snprintf(buffer, sizeof(buffer), "phi %.6f  mean %.6f +- %.6f", phi_.back(), m,
                       ci.half_width());
       } else {
@@ -141,10 +145,10 @@ class TapProgress {
 };
 
 void print_summary(const Scene& scene, const World& world, double wall) {
-  std::printf("scene %s: %d grains, %llu steps (t = %.4f s) in %.2f s wall, %.3g particle-steps/s\n",
-              scene.name.c_str(), world.body_count(),
-              static_cast<unsigned long long>(world.step_count()), world.time(), wall,
-              static_cast<double>(world.step_count()) * world.body_count() / wall);
+  std::printf(
+      "scene %s: %d grains, %llu steps (t = %.4f s) in %.2f s wall, %.3g particle-steps/s\n",
+      scene.name.c_str(), world.body_count(), static_cast<unsigned long long>(world.step_count()),
+      world.time(), wall, static_cast<double>(world.step_count()) * world.body_count() / wall);
   std::printf("kinetic energy %.4e J, %d contacts, %llu broad-phase rebuilds\n",
               world.kinetic_energy(), world.touching_contact_count(),
               static_cast<unsigned long long>(world.broad_phase_rebuilds()));
@@ -222,11 +226,10 @@ int run_tapping_scene(const Scene& scene, World& world, TappingRun& run, RunFile
   if (!args.snapshot_path.empty()) write_vtk_snapshot(world, args.snapshot_path);
   if (outcome == RunOutcome::kStopped) {
     std::fprintf(stderr, "edwards: interrupted after %d taps%s\n", run.taps_done(),
-                 run_file != nullptr
-                     ? ("; checkpoint saved, continue with: edwards run --resume " +
-                        run_file->path())
-                           .c_str()
-                     : " (no --out file, nothing to resume from)");
+                 run_file != nullptr ? ("; checkpoint saved, continue with: edwards run --resume " +
+                                        run_file->path())
+                                           .c_str()
+                                     : " (no --out file, nothing to resume from)");
     return 130;
   }
   if (run_file != nullptr) run_file->set_status(RunStatus::kFinished);
@@ -242,7 +245,8 @@ int run_locally(const RunArgs& args) {
     std::signal(SIGTERM, on_signal);
     if (!args.resume_path.empty()) {
       RunFile run_file = RunFile::open(args.resume_path);
-      const Scene scene = parse_scene(run_file.scene());
+      Scene scene = parse_scene(run_file.scene());
+      if (args.threads > 0) scene.threads = args.threads;
       World world = build_world(scene);
       TappingRun run(scene, world);
       if (const auto checkpoint = run_file.last_checkpoint()) {
@@ -255,8 +259,8 @@ int run_locally(const RunArgs& args) {
                    run.taps_done(), scene.protocol.taps);
       return run_tapping_scene(scene, world, run, &run_file, args);
     }
-    const Scene scene =
-        args.scene.is_null() ? load_scene_file(args.scene_path) : parse_scene(args.scene);
+    Scene scene = args.scene.is_null() ? load_scene_file(args.scene_path) : parse_scene(args.scene);
+    if (args.threads > 0) scene.threads = args.threads;
     World world = build_world(scene);
     if (scene.protocol.kind == ProtocolKind::kNone) return run_plain_scene(scene, world, args);
     std::optional<RunFile> run_file;
@@ -287,8 +291,8 @@ struct SnapshotArgs {
 // The configuration of a scene as placed, or of a run file's last checkpoint.
 int snapshot(const SnapshotArgs& args) {
   try {
-    const bool is_run = args.input.size() > 7 &&
-                        args.input.compare(args.input.size() - 7, 7, ".sqlite") == 0;
+    const bool is_run =
+        args.input.size() > 7 && args.input.compare(args.input.size() - 7, 7, ".sqlite") == 0;
     if (is_run) {
       RunFile run_file = RunFile::open(args.input);
       const Scene scene = parse_scene(run_file.scene());
@@ -333,6 +337,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--trace-every", args->trace_every, "Trace every K steps")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--snapshot", args->snapshot_path, "Write the final configuration (.vtp)");
+  cmd->add_option("--threads", args->threads,
+                  "Threads per step (overrides the scene's `threads`; same results for any count)")
+      ->check(CLI::Range(1, kMaxThreads));
   cmd->callback([args]() {
     if (args->scene_path.empty() && args->resume_path.empty()) {
       throw CLI::RequiredError("scene or --resume");
@@ -342,8 +349,9 @@ void add_run_command(CLI::App& app) {
 
   auto snap = std::make_shared<SnapshotArgs>();
   CLI::App* s = app.add_subcommand(
-      "snapshot", "Write a configuration as VTK PolyData (.vtp): a scene as placed, or the last "
-                  "checkpoint of a run file");
+      "snapshot",
+      "Write a configuration as VTK PolyData (.vtp): a scene as placed, or the last "
+      "checkpoint of a run file");
   s->add_option("input", snap->input, "SCENE.json or RUN.sqlite")->required();
   s->add_option("--out", snap->out_path, "Output .vtp file")->required();
   s->callback([snap]() { throw CLI::RuntimeError(snapshot(*snap)); });

@@ -17,6 +17,7 @@ struct RunArgs {
   std::string trace_path;
   std::string snapshot_path;
   int trace_every = 100;
+  int threads = 0;  // > 0: overrides the scene's `threads`
 };
 
 // Runs locally (progress on stderr, summary on stdout; SIGINT/SIGTERM checkpoint) and returns

@@ -22,16 +22,22 @@ struct IntegratorState {
 
 // Corrector coefficients of the sixth-order Gear method for second-order equations whose
 // forces depend on velocity (3/16; it is 3/20 for position-only forces), Gear (1966/1971).
-inline constexpr std::array<double, 6> kGear6Corrector = {3.0 / 16.0, 251.0 / 360.0, 1.0,
-                                                          11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0};
+inline constexpr std::array<double, 6> kGear6Corrector = {3.0 / 16.0,  251.0 / 360.0, 1.0,
+                                                          11.0 / 18.0, 1.0 / 6.0,     1.0 / 60.0};
 
 // Advances the state by one step before the forces are known: Taylor predictor for Gear, the
 // position and half-step velocity update for velocity Verlet. Writes into `velocity` the
 // velocities the forces are evaluated with.
 void predict(IntegratorState& state, std::span<double> velocity);
+// The same for the coordinates [begin, end) only (each coordinate is advanced on its own, so
+// parts of the state can be advanced by different threads with the same result).
+void predict(IntegratorState& state, std::span<double> velocity, std::size_t begin,
+             std::size_t end);
 
 // Corrects the predicted state with the accelerations evaluated at the predicted state.
 void correct(IntegratorState& state, std::span<const double> acceleration);
+void correct(IntegratorState& state, std::span<const double> acceleration, std::size_t begin,
+             std::size_t end);
 
 // Sets the second derivative from accelerations (used once at the start).
 void set_acceleration(IntegratorState& state, std::span<const double> acceleration);

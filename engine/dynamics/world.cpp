@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "engine/geometry/polygon.h"
+#include "engine/geometry/sin_cos.h"
 
 namespace edwards {
 
@@ -29,9 +30,12 @@ double shortest_edge(std::span<const Vec2> v) {
 
 }  // namespace
 
-World::World(const WorldConfig& config) : config_(config) {
+World::World(const WorldConfig& config) : config_(config), team_(std::max(1, config.threads)) {
   if (!(config.time_step > 0.0) || !std::isfinite(config.time_step)) {
     throw std::invalid_argument("time_step must be a finite number > 0");
+  }
+  if (config.threads < 1 || config.threads > kMaxThreads) {
+    throw std::invalid_argument("threads must be 1.." + std::to_string(kMaxThreads));
   }
   state_.kind = config.integrator;
   state_.time_step = config.time_step;
@@ -51,6 +55,8 @@ int World::add_regular_shape(int sides, double circumradius) {
   shape.mass = shape.area * config_.density;
   shape.inertia = regular_polygon_inertia(sides, circumradius, shape.mass);
   shape.shortest_edge = shortest_edge(shape.vertices);
+  shape_vertex_offset_.push_back(static_cast<std::uint32_t>(shape_vertices_.size()));
+  shape_vertices_.insert(shape_vertices_.end(), shape.vertices.begin(), shape.vertices.end());
   shapes_.push_back(std::move(shape));
   return static_cast<int>(shapes_.size() - 1);
 }
@@ -72,6 +78,7 @@ int World::add_body(int shape, Vec2 position, double angle, Vec2 velocity,
   radius_.push_back(s.circumradius);
   inverse_mass_.push_back(1.0 / s.mass);
   inverse_inertia_.push_back(1.0 / s.inertia);
+  local_vertex_offset_.push_back(shape_vertex_offset_[static_cast<std::size_t>(shape)]);
   vertex_offset_.push_back(static_cast<std::uint32_t>(world_vertices_.size()));
   vertex_count_.push_back(static_cast<std::uint32_t>(s.vertices.size()));
   world_vertices_.resize(world_vertices_.size() + s.vertices.size());
@@ -122,9 +129,9 @@ double World::angular_velocity(int i) const {
 void World::body_vertices(int i, std::vector<Vec2>& out) const {
   const GrainShape& s = shape(i);
   const Vec2 x = position(i);
-  const double a = angle(i);
-  const double c = std::cos(a);
-  const double sn = std::sin(a);
+  double sn = 0.0;
+  double c = 0.0;
+  sin_cos(angle(i), sn, c);  // as update_vertices, so the two agree bit for bit
   out.resize(s.vertices.size());
   for (std::size_t k = 0; k < s.vertices.size(); ++k) out[k] = x + rotate(s.vertices[k], c, sn);
 }
@@ -166,8 +173,8 @@ World::ContactTime World::shortest_contact_time() const {
       const GrainShape& sb = shapes_[b];
       const PairParameters p = grain_pair_parameters(sa.circumradius, sa.mass, sa.inertia,
                                                      sb.circumradius, sb.mass, sb.inertia);
-      consider(p.characteristic_length, p.normal_mass,
-               std::min(sa.shortest_edge, sb.shortest_edge), name(sa) + " on " + name(sb));
+      consider(p.characteristic_length, p.normal_mass, std::min(sa.shortest_edge, sb.shortest_edge),
+               name(sa) + " on " + name(sb));
     }
     if (!walls_.empty()) {
       const PairParameters p = wall_pair_parameters(sa.circumradius, sa.mass, sa.inertia);
@@ -189,16 +196,16 @@ World::DampingRate World::largest_damping_rate(int contacts) const {
   auto consider = [&](const GrainShape& body, const PairParameters& p, double edge,
                       const std::string& partner) {
     const double tangential = std::sqrt(k_t * p.tangential_mass);
-    const double normal = m.damping * std::sqrt(m.young_modulus * p.normal_mass) * edge /
-                          p.characteristic_length;
-    const double rotation = contacts * tangential * body.circumradius * body.circumradius /
-                            body.inertia;
+    const double normal =
+        m.damping * std::sqrt(m.young_modulus * p.normal_mass) * edge / p.characteristic_length;
+    const double rotation =
+        contacts * tangential * body.circumradius * body.circumradius / body.inertia;
     const double translation = 0.5 * contacts * std::max(normal, tangential) / body.mass;
     const double rate = std::max(rotation, translation);
     if (rate > best.per_second) {
       std::ostringstream o;
-      o << "a grain " << name(body) << " with " << contacts << " contacts on grains "
-        << partner << " (" << (rotation >= translation ? "rotation" : "translation") << ")";
+      o << "a grain " << name(body) << " with " << contacts << " contacts on grains " << partner
+        << " (" << (rotation >= translation ? "rotation" : "translation") << ")";
       best = DampingRate{rate, o.str()};
     }
   };
@@ -217,18 +224,20 @@ std::span<const Vec2> World::vertices_of(std::uint32_t i) const {
   return {world_vertices_.data() + vertex_offset_[i], vertex_count_[i]};
 }
 
-void World::update_vertices() {
+void World::update_vertices(std::size_t begin, std::size_t end) {
   const std::size_t n = shape_of_body_.size();
   const double* x = state_.r[0].data();
   const double* y = x + n;
   const double* a = y + n;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double c = std::cos(a[i]);
-    const double s = std::sin(a[i]);
+  for (std::size_t i = begin; i < end; ++i) {
+    double s = 0.0;
+    double c = 0.0;
+    sin_cos(a[i], s, c);
     const Vec2 centre{x[i], y[i]};
-    const std::vector<Vec2>& local = shapes_[shape_of_body_[i]].vertices;
+    const Vec2* local = shape_vertices_.data() + local_vertex_offset_[i];
     Vec2* out = world_vertices_.data() + vertex_offset_[i];
-    for (std::size_t k = 0; k < local.size(); ++k) out[k] = centre + rotate(local[k], c, s);
+    const std::uint32_t m = vertex_count_[i];
+    for (std::uint32_t k = 0; k < m; ++k) out[k] = centre + rotate(local[k], c, s);
   }
 }
 
@@ -252,10 +261,37 @@ void World::update_contacts() {
       ContactRecord c;
       c.pair = p;
       c.coefficients = coefficients_of(p);
+      const double smaller_area =
+          p.j >= n ? shapes_[shape_of_body_[p.i]].area
+                   : std::min(shapes_[shape_of_body_[p.i]].area, shapes_[shape_of_body_[p.j]].area);
+      c.max_overlap_area = config_.max_overlap_fraction * smaller_area;
       contacts_scratch_.push_back(c);
     }
   }
   contacts_.swap(contacts_scratch_);
+  build_incidence();
+}
+
+void World::build_incidence() {
+  const std::size_t n = shape_of_body_.size();
+  slot_offset_.assign(n + 1, 0);
+  for (const ContactRecord& c : contacts_) {
+    ++slot_offset_[c.pair.i + 1];
+    if (c.pair.j < n) ++slot_offset_[c.pair.j + 1];
+  }
+  for (std::size_t b = 0; b < n; ++b) slot_offset_[b + 1] += slot_offset_[b];
+  // Walking the contacts in order gives each body its slots in contact order. A wall's
+  // "slot" is one spare entry at the end that nobody sums.
+  const std::uint32_t spare = slot_offset_[n];
+  loads_.assign(spare + 1, Load{});
+  slot_of_i_.resize(contacts_.size());
+  slot_of_j_.resize(contacts_.size());
+  std::vector<std::uint32_t> cursor(slot_offset_.begin(), slot_offset_.end() - 1);
+  for (std::size_t c = 0; c < contacts_.size(); ++c) {
+    const BodyPair& p = contacts_[c].pair;
+    slot_of_i_[c] = cursor[p.i]++;
+    slot_of_j_[c] = p.j < n ? cursor[p.j]++ : spare;
+  }
 }
 
 PairCoefficients World::coefficients_of(const BodyPair& p) const {
@@ -265,9 +301,9 @@ PairCoefficients World::coefficients_of(const BodyPair& p) const {
                              wall_pair_parameters(a.circumradius, a.mass, a.inertia));
   }
   const GrainShape& b = shapes_[shape_of_body_[p.j]];
-  return pair_coefficients(config_.material,
-                           grain_pair_parameters(a.circumradius, a.mass, a.inertia,
-                                                 b.circumradius, b.mass, b.inertia));
+  return pair_coefficients(
+      config_.material,
+      grain_pair_parameters(a.circumradius, a.mass, a.inertia, b.circumradius, b.mass, b.inertia));
 }
 
 void World::check_container() const {
@@ -286,108 +322,164 @@ void World::check_container() const {
   }
 }
 
-void World::compute_accelerations(Vec2 gravity) {
+World::ContactFault World::evaluate_contact(std::size_t index) {
+  ContactRecord& c = contacts_[index];
+  Load& load_i = loads_[slot_of_i_[index]];
+  Load& load_j = loads_[slot_of_j_[index]];
   const std::size_t n = shape_of_body_.size();
   const double* x = state_.r[0].data();
   const double* y = x + n;
   const double* vx = velocity_.data();
   const double* vy = vx + n;
   const double* w = vy + n;
-  double* fx = acceleration_.data();
-  double* fy = fx + n;
-  double* torque = fy + n;
-  std::fill(acceleration_.begin(), acceleration_.end(), 0.0);
-  const ContactMaterial& material = config_.material;
-  const double dt = config_.time_step;
-
-  for (ContactRecord& c : contacts_) {
-    const std::uint32_t i = c.pair.i;
-    const std::uint32_t j = c.pair.j;
-    const bool wall = j >= n;
-    const Vec2 xi{x[i], y[i]};
-    Vec2 xj;
-    Overlap ov;
-    if (!wall) {
-      xj = Vec2{x[j], y[j]};
-      const double reach = radius_[i] + radius_[j];
-      if (length_squared(xj - xi) >= reach * reach) {
-        c.touching = false;
-        c.history = ContactHistory{};
-        continue;
-      }
-      ov = convex_overlap(vertices_of(i), vertices_of(j), c.cache);
-    } else {
-      const Wall& wl = walls_[j - n];
-      const double r = radius_[i];
-      if (xi.x + r < wl.box.min_x || xi.x - r > wl.box.max_x || xi.y + r < wl.box.min_y ||
-          xi.y - r > wl.box.max_y) {
-        c.touching = false;
-        c.history = ContactHistory{};
-        continue;
-      }
-      xj = wl.centre;
-      ov = convex_overlap(vertices_of(i), wl.vertices, c.cache);
+  const std::uint32_t i = c.pair.i;
+  const std::uint32_t j = c.pair.j;
+  const bool wall = j >= n;
+  const Vec2 xi{x[i], y[i]};
+  auto apart = [&] {
+    c.touching = false;
+    c.history = ContactHistory{};
+    load_i = Load{};
+    load_j = Load{};
+    return ContactFault::kNone;
+  };
+  Vec2 xj;
+  Overlap ov;
+  if (!wall) {
+    xj = Vec2{x[j], y[j]};
+    const double reach = radius_[i] + radius_[j];
+    if (length_squared(xj - xi) >= reach * reach) return apart();
+    ov = convex_overlap(vertices_of(i), vertices_of(j), 4.0 * reach, c.cache);
+  } else {
+    const Wall& wl = walls_[j - n];
+    const double r = radius_[i];
+    if (xi.x + r < wl.box.min_x || xi.x - r > wl.box.max_x || xi.y + r < wl.box.min_y ||
+        xi.y - r > wl.box.max_y) {
+      return apart();
     }
-    if (ov.contained) {
-      std::ostringstream m;
-      m << "grain " << i << " lies wholly inside " << (wall ? "wall " : "grain ")
-        << (wall ? j - n : j) << " at t = " << format_time(time_ + dt)
-        << " s: grains must not be placed inside each other";
-      throw SimulationError(m.str());
-    }
-    const Vec2 chord = ov.c2 - ov.c1;
-    const double line_length = length(chord);
-    if (!(ov.area > 0.0) || ov.crossings < 2 || !(line_length > 0.0)) {
-      c.touching = false;
-      c.history = ContactHistory{};
-      continue;
-    }
-    const double smaller_area =
-        wall ? shapes_[shape_of_body_[i]].area
-             : std::min(shapes_[shape_of_body_[i]].area, shapes_[shape_of_body_[j]].area);
-    if (ov.area > config_.max_overlap_fraction * smaller_area) {
-      std::ostringstream m;
-      m << "grain " << i << " and " << (wall ? "wall " : "grain ") << (wall ? j - n : j)
-        << " overlap by " << 100.0 * ov.area / smaller_area
-        << " % of the smaller grain's area at t = " << format_time(time_ + dt)
-        << " s: the integration is unstable (time step too large for the impact speeds?)";
-      throw SimulationError(m.str());
-    }
-    Vec2 normal = (1.0 / line_length) * perp(chord);
-    if (dot(normal, xj - xi) < 0.0) normal = -normal;
-    const Vec2 tangent = perp(normal);
-    const Vec2 s = 0.5 * (ov.c1 + ov.c2);
-    const Vec2 arm_i = s - xi;
-    Vec2 v_rel = Vec2{vx[i], vy[i]} + w[i] * perp(arm_i);
-    if (!wall) v_rel -= Vec2{vx[j], vy[j]} + w[j] * perp(s - xj);
-    const ContactKinematics k{ov.area, line_length, dot(v_rel, normal), dot(v_rel, tangent)};
-    const ContactForce f = contact_force(material, c.coefficients, k, dt, c.history);
-    c.touching = true;
-    c.overlap_area = ov.area;
-    c.point = s;
-    c.normal = normal;
-    c.force = f;
-    // Force on i; j gets the opposite.
-    const Vec2 force_i = -f.normal * normal - f.tangential * tangent;
-    fx[i] += force_i.x;
-    fy[i] += force_i.y;
-    torque[i] += cross(arm_i, force_i);
-    if (!wall) {
-      fx[j] -= force_i.x;
-      fy[j] -= force_i.y;
-      torque[j] -= cross(s - xj, force_i);
-    }
+    xj = wl.centre;
+    ov = convex_overlap(vertices_of(i), wl.vertices, 8.0 * r, c.cache);
   }
+  if (ov.contained) {
+    apart();
+    return ContactFault::kContained;
+  }
+  const Vec2 chord = ov.c2 - ov.c1;
+  const double line_length = length(chord);
+  if (!(ov.area > 0.0) || ov.crossings < 2 || !(line_length > 0.0)) return apart();
+  if (ov.area > c.max_overlap_area) {
+    apart();
+    return ContactFault::kTooDeep;
+  }
+  Vec2 normal = (1.0 / line_length) * perp(chord);
+  if (dot(normal, xj - xi) < 0.0) normal = -normal;
+  const Vec2 tangent = perp(normal);
+  const Vec2 s = 0.5 * (ov.c1 + ov.c2);
+  const Vec2 arm_i = s - xi;
+  Vec2 v_rel = Vec2{vx[i], vy[i]} + w[i] * perp(arm_i);
+  if (!wall) v_rel -= Vec2{vx[j], vy[j]} + w[j] * perp(s - xj);
+  const ContactKinematics k{ov.area, line_length, dot(v_rel, normal), dot(v_rel, tangent)};
+  const ContactForce f =
+      contact_force(config_.material, c.coefficients, k, config_.time_step, c.history);
+  c.touching = true;
+  c.overlap_area = ov.area;
+  c.point = s;
+  c.normal = normal;
+  c.force = f;
+  // Force on i; j gets the opposite (adding -a is subtracting a, to the bit).
+  const Vec2 force_i = -f.normal * normal - f.tangential * tangent;
+  load_i = Load{force_i.x, force_i.y, cross(arm_i, force_i)};
+  load_j = Load{-force_i.x, -force_i.y, wall ? 0.0 : -cross(s - xj, force_i)};
+  return ContactFault::kNone;
+}
 
+void World::report_fault(std::size_t index, ContactFault fault) const {
+  const ContactRecord& c = contacts_[index];
+  const std::size_t n = shape_of_body_.size();
+  const std::uint32_t i = c.pair.i;
+  const std::uint32_t j = c.pair.j;
+  const bool wall = j >= n;
+  const double t = time_ + config_.time_step;
+  std::ostringstream m;
+  if (fault == ContactFault::kContained) {
+    m << "grain " << i << " lies wholly inside " << (wall ? "wall " : "grain ")
+      << (wall ? j - n : j) << " at t = " << format_time(t)
+      << " s: grains must not be placed inside each other";
+    throw SimulationError(m.str());
+  }
+  const Overlap ov = convex_overlap(
+      vertices_of(i), wall ? std::span<const Vec2>(walls_[j - n].vertices) : vertices_of(j));
+  const double smaller_area =
+      wall ? shapes_[shape_of_body_[i]].area
+           : std::min(shapes_[shape_of_body_[i]].area, shapes_[shape_of_body_[j]].area);
+  m << "grain " << i << " and " << (wall ? "wall " : "grain ") << (wall ? j - n : j)
+    << " overlap by " << 100.0 * ov.area / smaller_area
+    << " % of the smaller grain's area at t = " << format_time(t)
+    << " s: the integration is unstable (time step too large for the impact speeds?)";
+  throw SimulationError(m.str());
+}
+
+void World::compute_accelerations(Vec2 gravity) {
+  const std::size_t n = shape_of_body_.size();
+  ThreadTeam& team = *team_.team;
+  const int members = team.size();
+  member_results_.assign(static_cast<std::size_t>(members), MemberResult{});
+
+  // The contacts, in chunks handed out by ticket: each contact's result goes to its own
+  // record, so who computes it does not matter. The first fault in contact order is reported,
+  // as a serial pass would.
+  constexpr std::size_t kChunk = 64;
+  const std::size_t count = contacts_.size();
+  team.reset_tickets();
+  team.run([&](int m) {
+    MemberResult& result = member_results_[static_cast<std::size_t>(m)];
+    result.first_fault = count;
+    for (std::size_t begin = team.next_ticket() * kChunk; begin < count;
+         begin = team.next_ticket() * kChunk) {
+      const std::size_t end = std::min(count, begin + kChunk);
+      for (std::size_t c = begin; c < end; ++c) {
+        const ContactFault f = evaluate_contact(c);
+        if (f != ContactFault::kNone && c < result.first_fault) {
+          result.first_fault = c;
+          result.fault = f;
+        }
+      }
+    }
+  });
+  const MemberResult* first = &member_results_[0];
+  for (const MemberResult& r : member_results_) {
+    if (r.first_fault < first->first_fault) first = &r;
+  }
+  if (first->first_fault < count) report_fault(first->first_fault, first->fault);
+
+  // The forces on each body, summed in contact order (as one pass over the contacts would).
+  const double* inverse_mass = inverse_mass_.data();
+  const double* inverse_inertia = inverse_inertia_.data();
+  double* ax = acceleration_.data();
+  double* ay = ax + n;
+  double* alpha = ay + n;
+  team.run([&](int m) {
+    const IndexRange r = share(n, m, members);
+    double sum = 0.0;
+    for (std::size_t b = r.begin; b < r.end; ++b) {
+      double fx = 0.0;
+      double fy = 0.0;
+      double torque = 0.0;
+      for (std::uint32_t e = slot_offset_[b]; e < slot_offset_[b + 1]; ++e) {
+        fx += loads_[e].fx;
+        fy += loads_[e].fy;
+        torque += loads_[e].torque;
+      }
+      ax[b] = fx * inverse_mass[b] + gravity.x;
+      ay[b] = fy * inverse_mass[b] + gravity.y;
+      alpha[b] = torque * inverse_inertia[b];
+      sum += ax[b] + ay[b] + alpha[b] + velocity_[b] + velocity_[n + b] + velocity_[2 * n + b];
+    }
+    member_results_[static_cast<std::size_t>(m)].sum = sum;
+  });
+  // One check per step: a NaN or infinity anywhere propagates into the sums.
   double sum = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    fx[i] = fx[i] * inverse_mass_[i] + gravity.x;
-    fy[i] = fy[i] * inverse_mass_[i] + gravity.y;
-    torque[i] *= inverse_inertia_[i];
-    sum += fx[i] + fy[i] + torque[i];
-  }
-  for (double v : velocity_) sum += v;
-  // One check per step: a NaN or infinity anywhere propagates into the sum.
+  for (const MemberResult& r : member_results_) sum += r.sum;
   if (!std::isfinite(sum)) report_non_finite();
 }
 
@@ -397,15 +489,15 @@ void World::report_non_finite() const {
     if (!std::isfinite(acceleration_[c]) || !std::isfinite(state_.r[0][c]) ||
         !std::isfinite(velocity_[c])) {
       std::ostringstream m;
-      m << "the state of grain " << c % n << " became non-finite at t = "
-        << format_time(time_ + config_.time_step)
+      m << "the state of grain " << c % n
+        << " became non-finite at t = " << format_time(time_ + config_.time_step)
         << " s: the integration is unstable (reduce time_step)";
       throw SimulationError(m.str());
     }
   }
   // The sum overflowed although every term is finite.
-  throw SimulationError("accelerations overflow at t = " +
-                        format_time(time_ + config_.time_step) + " s: the integration is unstable");
+  throw SimulationError("accelerations overflow at t = " + format_time(time_ + config_.time_step) +
+                        " s: the integration is unstable");
 }
 
 void World::prepare_broad_phase() {
@@ -450,7 +542,7 @@ void World::restore(const Snapshot& snapshot) {
   time_ = snapshot.time;
   steps_ = snapshot.steps;
   prepare_broad_phase();
-  update_vertices();
+  update_vertices(0, n);
   update_contacts();
   // Give the touching pairs their springs back; both lists are sorted by pair.
   std::size_t h = 0;
@@ -469,7 +561,7 @@ void World::initialize(Vec2 gravity) {
   if (stride_ != n) relayout(n);
   prepare_broad_phase();
   for (std::size_t c = 0; c < 3 * n; ++c) velocity_[c] = state_.r[1][c] / config_.time_step;
-  update_vertices();
+  update_vertices(0, n);
   update_contacts();
   compute_accelerations(gravity);
   set_acceleration(state_, acceleration_);
@@ -478,11 +570,24 @@ void World::initialize(Vec2 gravity) {
 
 void World::step(Vec2 gravity) {
   if (!initialized_) initialize(gravity);
-  predict(state_, velocity_);
-  update_vertices();
+  const std::size_t n = shape_of_body_.size();
+  ThreadTeam& team = *team_.team;
+  const int members = team.size();
+  // Each member advances and places its share of the bodies (x, y and angle of a body are
+  // coordinates i, n + i and 2n + i).
+  team.run([&](int m) {
+    const IndexRange r = share(n, m, members);
+    for (std::size_t d = 0; d < 3; ++d) predict(state_, velocity_, d * n + r.begin, d * n + r.end);
+    update_vertices(r.begin, r.end);
+  });
   update_contacts();
   compute_accelerations(gravity);
-  correct(state_, acceleration_);
+  team.run([&](int m) {
+    const IndexRange r = share(n, m, members);
+    for (std::size_t d = 0; d < 3; ++d) {
+      correct(state_, acceleration_, d * n + r.begin, d * n + r.end);
+    }
+  });
   time_ += config_.time_step;
   ++steps_;
 }

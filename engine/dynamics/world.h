@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "engine/dynamics/broad_phase.h"
 #include "engine/dynamics/contact_law.h"
 #include "engine/dynamics/integrator.h"
+#include "engine/dynamics/thread_team.h"
 #include "engine/geometry/overlap.h"
 #include "engine/geometry/vec2.h"
 
@@ -29,7 +31,7 @@ struct GrainShape {
   double circumradius = 0.0;  // r of the contact law (largest vertex distance from the centroid)
   double area = 0.0;
   double mass = 0.0;
-  double inertia = 0.0;       // about the centroid
+  double inertia = 0.0;  // about the centroid
   double shortest_edge = 0.0;
   std::vector<Vec2> vertices;
 };
@@ -45,6 +47,7 @@ struct Wall {
 struct ContactRecord {
   BodyPair pair;
   PairCoefficients coefficients;  // of the pair, set when the record is made
+  double max_overlap_area = 0.0;  // deeper stops the run (max_overlap_fraction of the smaller)
   ContactHistory history;
   OverlapCache cache;
   bool touching = false;
@@ -55,6 +58,9 @@ struct ContactRecord {
   ContactForce force;
 };
 
+// Most threads one world may step with.
+inline constexpr int kMaxThreads = 64;
+
 struct WorldConfig {
   ContactMaterial material;
   double density = 1.0;  // areal, kg/m^2
@@ -64,6 +70,9 @@ struct WorldConfig {
   double broad_phase_margin_fraction = 0.1;
   // Largest overlap area, as a fraction of the smaller grain's area, before the run is stopped.
   double max_overlap_fraction = 0.2;
+  // Threads that share each step. Results are the same bits for every count: each body and
+  // each contact is computed on its own, and the forces on a body are summed in contact order.
+  int threads = 1;
 };
 
 // The region a grain must stay in; a grain whose centre leaves it stops the run.
@@ -151,9 +160,14 @@ class World {
   void initialize(Vec2 gravity);
   void prepare_broad_phase();
   void relayout(std::size_t stride);
-  void update_vertices();
+  void update_vertices(std::size_t begin, std::size_t end);
   void update_contacts();
+  void build_incidence();
   PairCoefficients coefficients_of(const BodyPair& pair) const;
+  // What stops a run at a contact; the message is built by report_fault.
+  enum class ContactFault : std::uint8_t { kNone, kContained, kTooDeep };
+  ContactFault evaluate_contact(std::size_t c);
+  [[noreturn]] void report_fault(std::size_t c, ContactFault fault) const;
   void compute_accelerations(Vec2 gravity);
   void check_container() const;
   [[noreturn]] void report_non_finite() const;
@@ -161,6 +175,9 @@ class World {
 
   WorldConfig config_;
   std::vector<GrainShape> shapes_;
+  // Every shape's vertices, one after the other, and where each shape's begin.
+  std::vector<Vec2> shape_vertices_;
+  std::vector<std::uint32_t> shape_vertex_offset_;
   std::vector<Wall> walls_;
   std::optional<Container> container_;
 
@@ -169,7 +186,8 @@ class World {
   std::vector<double> radius_;
   std::vector<double> inverse_mass_;
   std::vector<double> inverse_inertia_;
-  std::vector<std::uint32_t> vertex_offset_;
+  std::vector<std::uint32_t> local_vertex_offset_;  // into shape_vertices_
+  std::vector<std::uint32_t> vertex_offset_;        // into world_vertices_
   std::vector<std::uint32_t> vertex_count_;
   std::vector<Vec2> world_vertices_;
 
@@ -181,6 +199,40 @@ class World {
   BroadPhase broad_phase_;
   std::vector<ContactRecord> contacts_;
   std::vector<ContactRecord> contacts_scratch_;
+  // Per step, what one contact adds to one of its bodies (hot: written by the contact pass
+  // into the body's own slot, read by the force sums). Body b's slots run from
+  // slot_offset_[b] to slot_offset_[b + 1], in contact order; contact c writes to
+  // slot_of_i_[c] and slot_of_j_[c] (walls have no slot). Zero when not touching.
+  struct Load {
+    double fx = 0.0;
+    double fy = 0.0;
+    double torque = 0.0;
+  };
+  std::vector<Load> loads_;
+  std::vector<std::uint32_t> slot_offset_;
+  std::vector<std::uint32_t> slot_of_i_;
+  std::vector<std::uint32_t> slot_of_j_;
+
+  // The step's threads; a copied world gets a team of its own of the same size.
+  struct Team {
+    explicit Team(int size) : team(std::make_unique<ThreadTeam>(size)) {}
+    Team(const Team& o) : team(std::make_unique<ThreadTeam>(o.team->size())) {}
+    Team& operator=(const Team& o) {
+      if (this != &o) team = std::make_unique<ThreadTeam>(o.team->size());
+      return *this;
+    }
+    Team(Team&&) = default;
+    Team& operator=(Team&&) = default;
+    ~Team() = default;
+    std::unique_ptr<ThreadTeam> team;
+  };
+  Team team_;
+  struct MemberResult {
+    std::size_t first_fault = 0;
+    ContactFault fault = ContactFault::kNone;
+    double sum = 0.0;  // of accelerations and velocities, for the finiteness check
+  };
+  std::vector<MemberResult> member_results_;
 
   double time_ = 0.0;
   std::uint64_t steps_ = 0;

@@ -18,6 +18,7 @@ WorldConfig world_config(const Scene& scene) {
   c.density = scene.material.density;
   c.time_step = scene.time_step;
   c.integrator = scene.integrator;
+  c.threads = scene.threads;
   return c;
 }
 
@@ -25,9 +26,9 @@ void add_box(const BoxSpec& box, World& world) {
   const double w = box.width;
   const double t = box.wall_thickness;
   const double side_top = box.height ? *box.height : box.wall_height;
-  world.add_wall({-t, -t}, {w + t, 0.0});           // floor
-  world.add_wall({-t, 0.0}, {0.0, side_top});       // left
-  world.add_wall({w, 0.0}, {w + t, side_top});      // right
+  world.add_wall({-t, -t}, {w + t, 0.0});                                       // floor
+  world.add_wall({-t, 0.0}, {0.0, side_top});                                   // left
+  world.add_wall({w, 0.0}, {w + t, side_top});                                  // right
   if (box.height) world.add_wall({-t, *box.height}, {w + t, *box.height + t});  // lid
   Container c;
   c.min_x = 0.0;
@@ -47,8 +48,7 @@ void check_time_step(const Scene& scene, const World& world, const BuildOptions&
     m.precision(3);
     m << "time step " << scene.time_step << " s resolves the shortest contact (" << t.pair
       << ", t_c = " << t.seconds << " s) with only " << steps << " steps; use at most "
-      << t.seconds / kMinStepsPerContact << " s (" << kMinStepsPerContact
-      << " steps per contact)";
+      << t.seconds / kMinStepsPerContact << " s (" << kMinStepsPerContact << " steps per contact)";
     throw SceneError("time_step", m.str());
   }
   if (!options.check_stability) return;

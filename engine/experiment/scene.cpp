@@ -14,6 +14,8 @@
 #include <string>
 #include <string_view>
 
+#include "engine/dynamics/world.h"
+
 namespace edwards {
 
 std::string_view protocol_kind_name(ProtocolKind kind) {
@@ -578,7 +580,7 @@ Scene parse_scene(const json& j) {
   if (!j.is_object()) fail("", "a scene must be a JSON object (got " + describe(j) + ")");
   const Object root(j, "");
   root.allow_only({"name", "seed", "box", "grains", "bodies", "material", "time_step", "integrator",
-                   "gravity", "protocol", "measure", "checkpoint_every"});
+                   "gravity", "protocol", "measure", "checkpoint_every", "threads"});
   Scene scene;
   scene.name = name_from(root);
   scene.seed = seed_from(root);
@@ -592,6 +594,7 @@ Scene parse_scene(const json& j) {
   scene.protocol = protocol_from(root);
   scene.measure = measure_from(root);
   scene.checkpoint_every = root.integer("checkpoint_every", 1, kIntMax, scene.checkpoint_every);
+  scene.threads = root.integer("threads", 1, kMaxThreads, scene.threads);
   check_grains_have_floor(scene);
   check_grains_fit_box(scene);
   check_rotation_has_lid(scene);

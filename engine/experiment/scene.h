@@ -122,6 +122,8 @@ struct Scene {
   ProtocolSpec protocol;
   MeasureSpec measure;
   int checkpoint_every = 10;
+  // Threads sharing each step of this scene's world: the same results for every count.
+  int threads = 1;
   nlohmann::json source;  // the scene as given, stored with every run
 };
 

@@ -28,11 +28,16 @@ inline int prev_index(int i, int n) { return i == 0 ? n - 1 : i - 1; }
 // of the local geometry count.
 inline double side(Vec2 a, Vec2 e, Vec2 w) { return cross(e, w - a); }
 
-void check_size(std::span<const Vec2> poly, const char* name) {
-  if (poly.size() < 3 || poly.size() > static_cast<std::size_t>(kMaxPolygonVertices)) {
-    throw std::invalid_argument(std::string("convex_overlap: polygon ") + name + " has " +
-                                std::to_string(poly.size()) + " vertices, expected 3.." +
-                                std::to_string(kMaxPolygonVertices));
+[[noreturn]] [[gnu::noinline, gnu::cold]] void size_error(std::size_t size, const char* name) {
+  throw std::invalid_argument(std::string("convex_overlap: polygon ") + name + " has " +
+                              std::to_string(size) + " vertices, expected 3.." +
+                              std::to_string(kMaxPolygonVertices));
+}
+
+// Inline, with the throw out of line: it runs twice per contact and step.
+inline void check_size(std::span<const Vec2> poly, const char* name) {
+  if (poly.size() < 3 || poly.size() > static_cast<std::size_t>(kMaxPolygonVertices)) [[unlikely]] {
+    size_error(poly.size(), name);
   }
 }
 
@@ -619,13 +624,14 @@ void store_lens(Lens lens, OverlapCache& cache) {
 // edge a vertex of the other polygon a margin inside, so no separating axis exists and the
 // order of these steps doesn't matter. Clips the polygon with more vertices (the grain, when
 // the other is a wall rectangle) by the one with fewer half-planes.
-Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache) {
+Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double scale,
+                     OverlapCache& cache) {
   Overlap result;
   Lens lens = cached_lens(cache, static_cast<int>(p.size()), static_cast<int>(q.size()));
   const bool hint = lens.p_in >= 0;
-  double margin = 0.0;
+  // scale 0: the exact L1 size, computed here so that separated pairs never pay for it.
+  const double margin = kLensMargin * (scale > 0.0 ? scale : extent(p, q));
   if (hint) {
-    margin = kLensMargin * extent(p, q);
     if (lens_overlap(p, q, margin, lens, result)) {
       store_lens(lens, cache);
       return result;
@@ -639,7 +645,6 @@ Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCa
     cache = {static_cast<std::int16_t>(edge), subject_is_p};
     return {};
   }
-  if (!hint) margin = kLensMargin * extent(p, q);
   if (find_lens(p, q, margin, lens, result)) {
     store_lens(lens, cache);
     return result;
@@ -650,7 +655,8 @@ Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCa
 
 }  // namespace
 
-Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache) {
+Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double scale,
+                       OverlapCache& cache) {
   check_size(p, "p");
   check_size(q, "q");
   // Warm start: the axis that separated the pair last time usually still does. The full
@@ -663,7 +669,11 @@ Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, Overlap
       return {};
     }
   }
-  return full_overlap(p, q, cache);
+  return full_overlap(p, q, scale, cache);
+}
+
+Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache) {
+  return convex_overlap(p, q, 0.0, cache);
 }
 
 Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q) {

@@ -45,6 +45,14 @@ struct Overlap {
 // 3..kMaxPolygonVertices vertices (std::invalid_argument otherwise). No heap allocation.
 Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache);
 
+// The same with the pair's size given: `scale` bounds the L1 size of the two polygons' common
+// bounding box within a small factor (the world passes 4 (r_i + r_j)). The sign margins of the
+// direct construction are relative to it, so the answer depends on p, q and scale only (not
+// on the cache). scale 0, and the overload above, take the exact L1 size, at the cost of a
+// pass over both polygons.
+Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double scale,
+                       OverlapCache& cache);
+
 // The same without a warm start.
 Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q);
 

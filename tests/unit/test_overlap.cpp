@@ -384,6 +384,8 @@ TEST(OverlapCache, LensHintNeverChangesTheResult) {
     const Poly a = on_wall ? wall : regular_polygon(3 + pair % 10, 0.009);
     const Poly b = regular_polygon(10, 0.0063);
     OverlapCache cache;
+    OverlapCache scaled_cache;  // carried along with the world's scale, as World does
+    const double scale = 4.0 * (0.009 + 0.0063);
     double spin = 2 * kPi * unit(rng);
     double direction = 2 * kPi * unit(rng);
     const double depth = 0.0063 * std::pow(10.0, -7.0 + 5.0 * unit(rng));
@@ -407,6 +409,14 @@ TEST(OverlapCache, LensHintNeverChangesTheResult) {
       Poly moved = q;
       for (Vec2& v : moved) v += 0.1 * depth * perp(u);
       ASSERT_TRUE(bit_identical(convex_overlap(a, moved, stored), convex_overlap(a, moved)));
+      // With the scale given: the carried cache and a guess give a fresh call's bits, and the
+      // answer is the exact-extent one up to the rounding (the margins differ).
+      OverlapCache fresh_cache;
+      const Overlap scaled = convex_overlap(a, q, scale, fresh_cache);
+      ASSERT_TRUE(bit_identical(convex_overlap(a, q, scale, scaled_cache), scaled));
+      ASSERT_TRUE(bit_identical(convex_overlap(a, q, scale, guess), scaled));
+      ASSERT_EQ(scaled.crossings, fresh.crossings);
+      ASSERT_NEAR(scaled.area, fresh.area, 1e-13 * 0.0063 * 0.0063);
       contacts += fresh.crossings == 2;
     }
   }
