@@ -193,28 +193,49 @@ World::DampingRate World::largest_damping_rate(int contacts) const {
     o << "sides=" << s.sides << " r=" << s.circumradius;
     return o.str();
   };
-  auto consider = [&](const GrainShape& body, const PairParameters& p, double edge,
-                      const std::string& partner) {
+  // The dampers of one contact on the body: tangential on its rotation (arm r), normal and
+  // tangential on its translation.
+  struct Dampers {
+    double rotation = 0.0;
+    double translation = 0.0;
+  };
+  auto dampers = [&](const GrainShape& body, const PairParameters& p, double edge) {
     const double tangential = std::sqrt(k_t * p.tangential_mass);
     const double normal =
         m.damping * std::sqrt(m.young_modulus * p.normal_mass) * edge / p.characteristic_length;
-    const double rotation =
-        contacts * tangential * body.circumradius * body.circumradius / body.inertia;
-    const double translation = 0.5 * contacts * std::max(normal, tangential) / body.mass;
+    return Dampers{tangential * body.circumradius * body.circumradius / body.inertia,
+                   std::max(normal, tangential) / body.mass};
+  };
+  // `grain` contacts of one partner shape and `wall` wall contacts; half of all of them act on
+  // the translation (the others push from the opposite side).
+  auto consider = [&](const GrainShape& body, const Dampers& grain, int grains, const Dampers& wall,
+                      int walls, const std::string& partner) {
+    const double rotation = grains * grain.rotation + walls * wall.rotation;
+    const double translation = 0.5 * (grains * grain.translation + walls * wall.translation);
     const double rate = std::max(rotation, translation);
     if (rate > best.per_second) {
       std::ostringstream o;
-      o << "a grain " << name(body) << " with " << contacts << " contacts on grains " << partner
-        << " (" << (rotation >= translation ? "rotation" : "translation") << ")";
+      o << "a grain " << name(body) << " with " << contacts << " contacts on " << partner << " ("
+        << (rotation >= translation ? "rotation" : "translation") << ")";
       best = DampingRate{rate, o.str()};
     }
   };
   for (const GrainShape& a : shapes_) {
+    // A wall pair's tangential mass 1 / (1/m + r^2/J) is twice an equal grain pair's: its
+    // damper is sqrt(2) stronger, so a grain with a wall among its contacts damps fastest.
+    const Dampers wall =
+        dampers(a, wall_pair_parameters(a.circumradius, a.mass, a.inertia), a.shortest_edge);
     for (const GrainShape& b : shapes_) {
-      consider(a,
-               grain_pair_parameters(a.circumradius, a.mass, a.inertia, b.circumradius, b.mass,
-                                     b.inertia),
-               std::min(a.shortest_edge, b.shortest_edge), name(b));
+      const Dampers grain = dampers(a,
+                                    grain_pair_parameters(a.circumradius, a.mass, a.inertia,
+                                                          b.circumradius, b.mass, b.inertia),
+                                    std::min(a.shortest_edge, b.shortest_edge));
+      consider(a, grain, contacts, wall, 0, "grains " + name(b));
+      // One wall, or two in a corner.
+      for (int walls = 1; walls <= std::min(2, contacts) && !walls_.empty(); ++walls) {
+        consider(a, grain, contacts - walls, wall, walls,
+                 "grains " + name(b) + (walls == 1 ? " and a wall" : " and two walls"));
+      }
     }
   }
   return best;

@@ -131,8 +131,9 @@ class World {
   // Largest damping rate (1/s) that the contact law can put on one coordinate of one grain:
   // the tangential dampers sqrt((2/7) E m_par) of `contacts` simultaneous contacts acting on
   // its rotation (arm r, rate c r^2 / J) and the normal dampers gamma sqrt(E m_perp) L / l of
-  // half of them acting on its translation. An explicit integrator is stable only while
-  // rate x dt stays below its limit (kGear6DampingLimit, kVerletDampingLimit).
+  // half of them acting on its translation; one or two of the contacts may be walls (whose
+  // pair's m_par is larger, so their dampers are stronger). An explicit integrator is stable only
+  // while rate x dt stays below its limit (kGear6DampingLimit, kVerletDampingLimit).
   struct DampingRate {
     double per_second = 0.0;
     std::string what;

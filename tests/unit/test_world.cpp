@@ -102,11 +102,46 @@ TEST(TimeStep, Gear6AtThePapersStepIsRefusedAsUnstableWithTheWayOut) {
     EXPECT_EQ(e.field(), "time_step");
     const std::string message = e.what();
     EXPECT_NE(message.find("unstable with integrator gear6"), std::string::npos) << message;
-    EXPECT_NE(message.find("use at most 1.79e-05 s"), std::string::npos) << message;
+    EXPECT_NE(message.find("use at most 1.67e-05 s"), std::string::npos) << message;
     EXPECT_NE(message.find("verlet"), std::string::npos) << message;
   }
   scene.time_step = 1e-5;  // the paper's check value
   EXPECT_NO_THROW((void)build_world(scene));
+}
+
+TEST(TimeStep, AGrainOnAWallIsDampedFasterThanAmongGrainsAndTheCheckSaysSo) {
+  // One shape: a grain pair's tangential mass is 1 / (2/m + 2 r^2/J), a wall pair's
+  // 1 / (1/m + r^2/J), twice as large, so one wall contact damps the rotation sqrt(2) faster.
+  WorldConfig c;
+  World among_grains(c);
+  World on_a_wall(c);
+  const int s = among_grains.add_regular_shape(10, 0.00636);
+  on_a_wall.add_regular_shape(10, 0.00636);
+  on_a_wall.add_wall({-1.0, -0.05}, {1.0, 0.0});
+  const GrainShape& g = among_grains.shapes()[static_cast<std::size_t>(s)];
+  const double k_t = c.material.tangential_stiffness();
+  const double r2_over_j = g.circumradius * g.circumradius / g.inertia;
+  const double grain = std::sqrt(k_t / (2.0 / g.mass + 2.0 * r2_over_j)) * r2_over_j;
+  EXPECT_NEAR(among_grains.largest_damping_rate(1).per_second, grain, 1e-9 * grain);
+  EXPECT_NEAR(on_a_wall.largest_damping_rate(1).per_second, std::sqrt(2.0) * grain, 1e-9 * grain);
+  EXPECT_NE(on_a_wall.largest_damping_rate(1).what.find("wall"), std::string::npos);
+  // Six contacts, two of them walls (a grain in a corner): 4 + 2 sqrt(2) grain dampers.
+  EXPECT_NEAR(on_a_wall.largest_damping_rate(6).per_second, (4.0 + 2.0 * std::sqrt(2.0)) * grain,
+              1e-9 * grain);
+
+  // The scene check at the edge: the small grains of the paper in a box, gear6.
+  Scene scene = small_pile(0, 10, 0.1);
+  scene.integrator = IntegratorKind::kGear6;
+  World probe = build_world(scene, BuildOptions{true, false});
+  const double limit =
+      kGear6DampingLimit / probe.largest_damping_rate(kStabilityContacts).per_second;
+  scene.time_step = 0.99 * limit;
+  EXPECT_NO_THROW((void)build_world(scene));
+  scene.time_step = 1.01 * limit;
+  EXPECT_THROW((void)build_world(scene), SceneError);
+  // Without the walls' stronger dampers the check would have let this step through.
+  const double grains_only = kGear6DampingLimit / (kStabilityContacts * grain);
+  EXPECT_GT(grains_only, 1.01 * limit);
 }
 
 TEST(Placement, GrainsStartApartAndNeedRoom) {
