@@ -1,0 +1,133 @@
+// Where a tap's steps and time go: excitation (pulse or turn), flight (until the pile's
+// contacts are back), impact (until the motion has died down to a few times the rest speed),
+// relaxation (until the rest check that ends the tap), and what the measurements cost.
+//   build/bin/tap_phases SCENE.json [TAPS] [THREADS]
+// The scene's preparation runs first and is not counted; each tap is sampled at every step.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "engine/experiment/build_world.h"
+#include "engine/experiment/measurement.h"
+#include "engine/experiment/protocol.h"
+#include "engine/experiment/tapping.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Sample {
+  double wall = 0.0;       // s since the previous sample
+  double rms_speed = 0.0;  // m/s
+  int contacts = 0;
+  std::uint64_t step = 0;
+};
+
+const char* const kPhase[] = {"excitation", "flight", "impact", "relaxation"};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace edwards;
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: tap_phases SCENE.json [TAPS] [THREADS]\n");
+    return 2;
+  }
+  Scene scene = load_scene_file(argv[1]);
+  scene.protocol.taps = argc > 2 ? std::atoi(argv[2]) : 3;
+  scene.threads = argc > 3 ? std::atoi(argv[3]) : 1;
+  World world = build_world(scene);
+  TappingRun run(scene, world);
+  double mass = 0.0;
+  for (int i = 0; i < world.body_count(); ++i) mass += world.shape(i).mass;
+
+  std::vector<Sample> samples;
+  std::vector<std::size_t> tap_end;  // index into samples after each tap
+  auto last = Clock::now();
+  bool tapping = false;
+  int rest_contacts = 0;
+  TappingOptions options;
+  options.progress_every = 1;
+  options.on_progress = [&] {
+    const auto now = Clock::now();
+    if (!tapping && run.prepared()) {
+      tapping = true;
+      rest_contacts = world.touching_contact_count();
+    }
+    if (tapping) {
+      samples.push_back(Sample{std::chrono::duration<double>(now - last).count(),
+                               std::sqrt(2.0 * world.kinetic_energy() / mass),
+                               world.touching_contact_count(), world.step_count()});
+    }
+    last = Clock::now();  // the sampling itself is not counted
+  };
+  options.on_tap = [&](const TapRecord&) { tap_end.push_back(samples.size()); };
+  run.run(options);
+
+  const double dt = scene.time_step;
+  const auto excitation = static_cast<std::size_t>(std::llround(excitation_duration(scene.protocol) / dt));
+  double steps[4] = {};
+  double wall[4] = {};
+  std::size_t begin = 0;
+  for (std::size_t end : tap_end) {
+    // Flight ends when 90 % of the contacts at rest are back, impact when the rms speed has
+    // fallen below 10 rest speeds for good.
+    std::size_t flight_end = begin + excitation;
+    while (flight_end < end && samples[flight_end].contacts < 0.9 * rest_contacts) ++flight_end;
+    std::size_t impact_end = end;
+    while (impact_end > flight_end &&
+           samples[impact_end - 1].rms_speed < 10.0 * scene.protocol.rest_speed) {
+      --impact_end;
+    }
+    for (std::size_t k = begin; k < end; ++k) {
+      const int phase = k < begin + excitation ? 0 : k < flight_end ? 1 : k < impact_end ? 2 : 3;
+      steps[phase] += 1.0;
+      wall[phase] += samples[k].wall;
+    }
+    begin = end;
+  }
+  const double taps = static_cast<double>(tap_end.size());
+  double total_steps = 0.0;
+  double total_wall = 0.0;
+  for (int p = 0; p < 4; ++p) {
+    total_steps += steps[p];
+    total_wall += wall[p];
+  }
+  std::printf("%s: %d grains, %d threads, %zu taps, %d contacts at rest\n", scene.name.c_str(),
+              world.body_count(), scene.threads, tap_end.size(), rest_contacts);
+  std::printf("%-11s %12s %9s %12s %9s %16s\n", "phase", "steps/tap", "share", "wall s/tap",
+              "share", "particle-steps/s");
+  for (int p = 0; p < 4; ++p) {
+    std::printf("%-11s %12.0f %8.1f%% %12.3f %8.1f%% %16.3g\n", kPhase[p], steps[p] / taps,
+                100.0 * steps[p] / total_steps, wall[p] / taps, 100.0 * wall[p] / total_wall,
+                wall[p] > 0 ? steps[p] * world.body_count() / wall[p] : 0.0);
+  }
+  std::printf("%-11s %12.0f %9s %12.3f %9s %16.3g\n", "tap", total_steps / taps, "",
+              total_wall / taps, "", total_steps * world.body_count() / total_wall);
+
+  // The measurements at the state of the last tap: phi at every rest check (one per
+  // rest_window during the relaxation), stress and the rest (kinetic energy) once per tap.
+  const TestVolume square = test_volume_of(scene);
+  constexpr int kRepeats = 200;
+  auto t0 = Clock::now();
+  double sink = 0.0;
+  for (int k = 0; k < kRepeats; ++k) sink += measure_volume_fraction(world, square).phi;
+  const double phi_cost = std::chrono::duration<double>(Clock::now() - t0).count() / kRepeats;
+  t0 = Clock::now();
+  for (int k = 0; k < kRepeats; ++k) sink += world.kinetic_energy();
+  const double ke_cost = std::chrono::duration<double>(Clock::now() - t0).count() / kRepeats;
+  t0 = Clock::now();
+  for (int k = 0; k < kRepeats; ++k) sink += measure_stress(world, square)[3];
+  const double stress_cost = std::chrono::duration<double>(Clock::now() - t0).count() / kRepeats;
+  // A rest check is phi and the kinetic energy; the tap's measurement adds the stress.
+  const double checks = (steps[1] + steps[2] + steps[3]) / taps * dt / scene.protocol.rest_window;
+  const double measuring = checks * (phi_cost + ke_cost) + phi_cost + ke_cost + stress_cost;
+  std::printf("measuring: phi %.1f us, kinetic energy %.1f us, stress %.1f us; %.0f rest checks "
+              "per tap: %.4f s per tap = %.2f %% of the tap%s\n",
+              1e6 * phi_cost, 1e6 * ke_cost, 1e6 * stress_cost, checks, measuring,
+              100.0 * measuring / (total_wall / taps), sink == 0.0 ? " " : "");
+  return 0;
+}
