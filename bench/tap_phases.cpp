@@ -68,7 +68,8 @@ int main(int argc, char** argv) {
   run.run(options);
 
   const double dt = scene.time_step;
-  const auto excitation = static_cast<std::size_t>(std::llround(excitation_duration(scene.protocol) / dt));
+  const auto excitation =
+      static_cast<std::size_t>(std::llround(excitation_duration(scene.protocol) / dt));
   double steps[4] = {};
   double wall[4] = {};
   std::size_t begin = 0;
@@ -125,9 +126,10 @@ int main(int argc, char** argv) {
   // A rest check is phi and the kinetic energy; the tap's measurement adds the stress.
   const double checks = (steps[1] + steps[2] + steps[3]) / taps * dt / scene.protocol.rest_window;
   const double measuring = checks * (phi_cost + ke_cost) + phi_cost + ke_cost + stress_cost;
-  std::printf("measuring: phi %.1f us, kinetic energy %.1f us, stress %.1f us; %.0f rest checks "
-              "per tap: %.4f s per tap = %.2f %% of the tap%s\n",
-              1e6 * phi_cost, 1e6 * ke_cost, 1e6 * stress_cost, checks, measuring,
-              100.0 * measuring / (total_wall / taps), sink == 0.0 ? " " : "");
+  std::printf(
+      "measuring: phi %.1f us, kinetic energy %.1f us, stress %.1f us; %.0f rest checks "
+      "per tap: %.4f s per tap = %.2f %% of the tap%s\n",
+      1e6 * phi_cost, 1e6 * ke_cost, 1e6 * stress_cost, checks, measuring,
+      100.0 * measuring / (total_wall / taps), sink == 0.0 ? " " : "");
   return 0;
 }

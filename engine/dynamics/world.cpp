@@ -258,7 +258,11 @@ void World::update_vertices(std::size_t begin, std::size_t end) {
     const Vec2* local = shape_vertices_.data() + local_vertex_offset_[i];
     Vec2* out = world_vertices_.data() + vertex_offset_[i];
     const std::uint32_t m = vertex_count_[i];
-    for (std::uint32_t k = 0; k < m; ++k) out[k] = centre + rotate(local[k], c, s);
+    if (m == 10) {  // decagons, the paper's grains: a fixed trip count, unrolled
+      for (std::uint32_t k = 0; k < 10; ++k) out[k] = centre + rotate(local[k], c, s);
+    } else {
+      for (std::uint32_t k = 0; k < m; ++k) out[k] = centre + rotate(local[k], c, s);
+    }
   }
 }
 
@@ -295,23 +299,38 @@ void World::update_contacts() {
 
 void World::build_incidence() {
   const std::size_t n = shape_of_body_.size();
-  slot_offset_.assign(n + 1, 0);
+  incidence_offset_.assign(n + 1, 0);
   for (const ContactRecord& c : contacts_) {
-    ++slot_offset_[c.pair.i + 1];
-    if (c.pair.j < n) ++slot_offset_[c.pair.j + 1];
+    ++incidence_offset_[c.pair.i + 1];
+    if (c.pair.j < n) ++incidence_offset_[c.pair.j + 1];
   }
-  for (std::size_t b = 0; b < n; ++b) slot_offset_[b + 1] += slot_offset_[b];
-  // Walking the contacts in order gives each body its slots in contact order. A wall's
-  // "slot" is one spare entry at the end that nobody sums.
-  const std::uint32_t spare = slot_offset_[n];
-  loads_.assign(spare + 1, Load{});
-  slot_of_i_.resize(contacts_.size());
-  slot_of_j_.resize(contacts_.size());
-  std::vector<std::uint32_t> cursor(slot_offset_.begin(), slot_offset_.end() - 1);
+  for (std::size_t b = 0; b < n; ++b) incidence_offset_[b + 1] += incidence_offset_[b];
+  incidence_.resize(incidence_offset_[n]);
+  // Walking the contacts in order fills each body's list in contact order.
+  std::vector<std::uint32_t> cursor(incidence_offset_.begin(), incidence_offset_.end() - 1);
   for (std::size_t c = 0; c < contacts_.size(); ++c) {
     const BodyPair& p = contacts_[c].pair;
-    slot_of_i_[c] = cursor[p.i]++;
-    slot_of_j_[c] = p.j < n ? cursor[p.j]++ : spare;
+    incidence_[cursor[p.i]++] = static_cast<std::uint32_t>(2 * c);
+    if (p.j < n) incidence_[cursor[p.j]++] = static_cast<std::uint32_t>(2 * c + 1);
+  }
+  loads_.assign(contacts_.size(), ContactLoad{});
+
+  // Bodies are numbered from the floor up (placement), so a contiguous share of them is a
+  // layer of the pile: a member then mostly reads vertices it computed itself.
+  const std::size_t members = static_cast<std::size_t>(team_.team->size());
+  const std::size_t count = contacts_.size();
+  body_share_.assign(members + 1, n);
+  contact_share_.assign(members + 1, count);
+  body_share_[0] = 0;
+  contact_share_[0] = 0;
+  for (std::size_t m = 1; m < members; ++m) {
+    const std::size_t c = count * m / members;
+    body_share_[m] = c < count ? std::max<std::size_t>(contacts_[c].pair.i, body_share_[m - 1]) : n;
+    // The first contact of that body, so that each body's contacts stay with its member.
+    contact_share_[m] = static_cast<std::size_t>(
+        std::lower_bound(contacts_.begin(), contacts_.end(), body_share_[m],
+                         [](const ContactRecord& r, std::size_t b) { return r.pair.i < b; }) -
+        contacts_.begin());
   }
 }
 
@@ -345,8 +364,7 @@ void World::check_container() const {
 
 World::ContactFault World::evaluate_contact(std::size_t index) {
   ContactRecord& c = contacts_[index];
-  Load& load_i = loads_[slot_of_i_[index]];
-  Load& load_j = loads_[slot_of_j_[index]];
+  ContactLoad& load = loads_[index];
   const std::size_t n = shape_of_body_.size();
   const double* x = state_.r[0].data();
   const double* y = x + n;
@@ -360,8 +378,7 @@ World::ContactFault World::evaluate_contact(std::size_t index) {
   auto apart = [&] {
     c.touching = false;
     c.history = ContactHistory{};
-    load_i = Load{};
-    load_j = Load{};
+    load = ContactLoad{};
     return ContactFault::kNone;
   };
   Vec2 xj;
@@ -407,10 +424,10 @@ World::ContactFault World::evaluate_contact(std::size_t index) {
   c.point = s;
   c.normal = normal;
   c.force = f;
-  // Force on i; j gets the opposite (adding -a is subtracting a, to the bit).
+  // Force on i; j gets the opposite.
   const Vec2 force_i = -f.normal * normal - f.tangential * tangent;
-  load_i = Load{force_i.x, force_i.y, cross(arm_i, force_i)};
-  load_j = Load{-force_i.x, -force_i.y, wall ? 0.0 : -cross(s - xj, force_i)};
+  load = ContactLoad{
+      force_i.x, force_i.y, {cross(arm_i, force_i), wall ? 0.0 : cross(s - xj, force_i)}};
   return ContactFault::kNone;
 }
 
@@ -443,27 +460,21 @@ void World::report_fault(std::size_t index, ContactFault fault) const {
 void World::compute_accelerations(Vec2 gravity) {
   const std::size_t n = shape_of_body_.size();
   ThreadTeam& team = *team_.team;
-  const int members = team.size();
-  member_results_.assign(static_cast<std::size_t>(members), MemberResult{});
+  member_results_.assign(static_cast<std::size_t>(team.size()), MemberResult{});
 
-  // The contacts, in chunks handed out by ticket: each contact's result goes to its own
-  // record, so who computes it does not matter. The first fault in contact order is reported,
-  // as a serial pass would.
-  constexpr std::size_t kChunk = 64;
+  // Each member takes the contacts of its own bodies (body_share_, contact_share_). Each
+  // contact's result goes to its own record, so who computes it does not matter; the first
+  // fault in contact order is reported, as a serial pass would.
   const std::size_t count = contacts_.size();
-  team.reset_tickets();
   team.run([&](int m) {
-    MemberResult& result = member_results_[static_cast<std::size_t>(m)];
+    const auto k = static_cast<std::size_t>(m);
+    MemberResult& result = member_results_[k];
     result.first_fault = count;
-    for (std::size_t begin = team.next_ticket() * kChunk; begin < count;
-         begin = team.next_ticket() * kChunk) {
-      const std::size_t end = std::min(count, begin + kChunk);
-      for (std::size_t c = begin; c < end; ++c) {
-        const ContactFault f = evaluate_contact(c);
-        if (f != ContactFault::kNone && c < result.first_fault) {
-          result.first_fault = c;
-          result.fault = f;
-        }
+    for (std::size_t c = contact_share_[k]; c < contact_share_[k + 1]; ++c) {
+      const ContactFault f = evaluate_contact(c);
+      if (f != ContactFault::kNone && c < result.first_fault) {
+        result.first_fault = c;
+        result.fault = f;
       }
     }
   });
@@ -480,16 +491,21 @@ void World::compute_accelerations(Vec2 gravity) {
   double* ay = ax + n;
   double* alpha = ay + n;
   team.run([&](int m) {
-    const IndexRange r = share(n, m, members);
+    const IndexRange r = owned_bodies(m);
     double sum = 0.0;
     for (std::size_t b = r.begin; b < r.end; ++b) {
       double fx = 0.0;
       double fy = 0.0;
       double torque = 0.0;
-      for (std::uint32_t e = slot_offset_[b]; e < slot_offset_[b + 1]; ++e) {
-        fx += loads_[e].fx;
-        fy += loads_[e].fy;
-        torque += loads_[e].torque;
+      for (std::uint32_t e = incidence_offset_[b]; e < incidence_offset_[b + 1]; ++e) {
+        // As body j, minus the load: adding -1 x a is subtracting a, to the bit.
+        constexpr double kSign[2] = {1.0, -1.0};  // a table, not a mispredicted branch
+        const std::uint32_t role = incidence_[e] & 1U;
+        const double sign = kSign[role];
+        const ContactLoad& load = loads_[incidence_[e] >> 1];
+        fx += sign * load.fx;
+        fy += sign * load.fy;
+        torque += sign * load.torque[role];
       }
       ax[b] = fx * inverse_mass[b] + gravity.x;
       ay[b] = fy * inverse_mass[b] + gravity.y;
@@ -593,18 +609,17 @@ void World::step(Vec2 gravity) {
   if (!initialized_) initialize(gravity);
   const std::size_t n = shape_of_body_.size();
   ThreadTeam& team = *team_.team;
-  const int members = team.size();
   // Each member advances and places its share of the bodies (x, y and angle of a body are
   // coordinates i, n + i and 2n + i).
   team.run([&](int m) {
-    const IndexRange r = share(n, m, members);
+    const IndexRange r = owned_bodies(m);
     for (std::size_t d = 0; d < 3; ++d) predict(state_, velocity_, d * n + r.begin, d * n + r.end);
     update_vertices(r.begin, r.end);
   });
   update_contacts();
   compute_accelerations(gravity);
   team.run([&](int m) {
-    const IndexRange r = share(n, m, members);
+    const IndexRange r = owned_bodies(m);
     for (std::size_t d = 0; d < 3; ++d) {
       correct(state_, acceleration_, d * n + r.begin, d * n + r.end);
     }

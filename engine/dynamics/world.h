@@ -170,6 +170,10 @@ class World {
   ContactFault evaluate_contact(std::size_t c);
   [[noreturn]] void report_fault(std::size_t c, ContactFault fault) const;
   void compute_accelerations(Vec2 gravity);
+  IndexRange owned_bodies(int member) const {
+    const auto m = static_cast<std::size_t>(member);
+    return {body_share_[m], body_share_[m + 1]};
+  }
   void check_container() const;
   [[noreturn]] void report_non_finite() const;
   std::span<const Vec2> vertices_of(std::uint32_t i) const;
@@ -200,19 +204,23 @@ class World {
   BroadPhase broad_phase_;
   std::vector<ContactRecord> contacts_;
   std::vector<ContactRecord> contacts_scratch_;
-  // Per step, what one contact adds to one of its bodies (hot: written by the contact pass
-  // into the body's own slot, read by the force sums). Body b's slots run from
-  // slot_offset_[b] to slot_offset_[b + 1], in contact order; contact c writes to
-  // slot_of_i_[c] and slot_of_j_[c] (walls have no slot). Zero when not touching.
-  struct Load {
-    double fx = 0.0;
+  // Per step, of each contact (hot: written by the contact pass, each contact to its own
+  // entry so that threads never write near each other; read by the force sums).
+  struct ContactLoad {
+    double fx = 0.0;  // force on i; j gets the opposite (zero when not touching)
     double fy = 0.0;
-    double torque = 0.0;
+    std::array<double, 2> torque{};  // on i, and cross(s - x_j, force on i), taken from j's
   };
-  std::vector<Load> loads_;
-  std::vector<std::uint32_t> slot_offset_;
-  std::vector<std::uint32_t> slot_of_i_;
-  std::vector<std::uint32_t> slot_of_j_;
+  std::vector<ContactLoad> loads_;
+  // The contacts of each body in contact order: entries 2 c + (1 if the body is the pair's
+  // j), body b's from incidence_offset_[b] to incidence_offset_[b + 1].
+  std::vector<std::uint32_t> incidence_offset_;
+  std::vector<std::uint32_t> incidence_;
+  // Member m of the team owns bodies [body_share_[m], body_share_[m + 1]) and the contacts
+  // [contact_share_[m], contact_share_[m + 1]) whose pair's i they hold: equal numbers of
+  // contacts, set at each rebuild of the candidate list. Any split gives the same results.
+  std::vector<std::size_t> body_share_;
+  std::vector<std::size_t> contact_share_;
 
   // The step's threads; a copied world gets a team of its own of the same size.
   struct Team {

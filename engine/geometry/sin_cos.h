@@ -42,24 +42,13 @@ inline void sin_cos(double a, double& s, double& c) {
   const double hz = 0.5 * z;
   const double w = 1.0 - hz;
   const double cos_r = w + (((1.0 - w) - hz) + p);
-  switch (static_cast<std::int64_t>(k) & 3) {
-    case 0:
-      s = sin_r;
-      c = cos_r;
-      break;
-    case 1:
-      s = cos_r;
-      c = -sin_r;
-      break;
-    case 2:
-      s = -sin_r;
-      c = -cos_r;
-      break;
-    default:
-      s = -cos_r;
-      c = sin_r;
-      break;
-  }
+  // The quadrant without branches: angles are random, so a switch would be mispredicted half
+  // of the time. Multiplying by -1 is exact.
+  const auto q = static_cast<std::int64_t>(k);
+  const double pair[2] = {sin_r, cos_r};
+  const double flip[2] = {1.0, -1.0};
+  s = flip[(q >> 1) & 1] * pair[q & 1];
+  c = flip[((q + 1) >> 1) & 1] * pair[(q + 1) & 1];
 }
 
 }  // namespace edwards
