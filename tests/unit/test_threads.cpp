@@ -7,6 +7,7 @@
 
 #include "engine/dynamics/thread_team.h"
 #include "engine/experiment/build_world.h"
+#include "engine/experiment/checkpoint.h"
 #include "engine/experiment/tapping.h"
 
 namespace edwards {
@@ -51,16 +52,21 @@ TEST(ThreadTeam, TicketsAndSharesCoverEveryItemOnce) {
   }
 }
 
-Scene pile_scene(int threads) {
-  Scene s = parse_scene(nlohmann::json::parse(R"({
+// 2 x `half` grains; the tapping tests use few, so that a two-thread team on a loaded
+// machine still finishes quickly.
+Scene pile_scene(int threads, int half = 20) {
+  nlohmann::json j = nlohmann::json::parse(R"({
     "name": "threads", "seed": 5, "box": {"width": 0.15, "height": null},
-    "grains": [{"count": 60, "sides": 10, "circumradius": 0.009},
-               {"count": 60, "sides": 10, "circumradius": 0.00636}],
+    "grains": [{"count": 20, "sides": 10, "circumradius": 0.009},
+               {"count": 20, "sides": 10, "circumradius": 0.00636}],
     "time_step": 5e-5, "integrator": "verlet",
     "protocol": {"kind": "negative_g", "pulse_accel": 20, "pulse_duration": 0.1,
                  "period": 0.4, "taps": 2, "settle": "adaptive", "preparation_time": 0.8},
-    "measure": {"stress": true, "test_volume": {"x": 0.03, "y": 0.03, "size": 0.08}}
-  })"));
+    "measure": {"stress": true, "test_volume": {"x": 0.03, "y": 0.01, "size": 0.08}}
+  })");
+  j["grains"][0]["count"] = half;
+  j["grains"][1]["count"] = half;
+  Scene s = parse_scene(j);
   s.threads = threads;
   return s;
 }
@@ -68,8 +74,8 @@ Scene pile_scene(int threads) {
 // A pouring pile: many contacts appear, slide and end; the broad phase rebuilds often.
 TEST(Threads, APouringPileIsTheSameBitForBitWithAnyThreadCount) {
   std::vector<World> worlds;
-  for (int t : {1, 2, 3}) worlds.push_back(build_world(pile_scene(t)));
-  const Scene scene = pile_scene(1);
+  for (int t : {1, 2, 3}) worlds.push_back(build_world(pile_scene(t, 60)));
+  const Scene scene = pile_scene(1, 60);
   for (int k = 0; k < 2500; ++k) {
     for (World& w : worlds) w.step(scene.gravity);
   }
@@ -118,6 +124,44 @@ TEST(Threads, ATappingRunGivesTheSameSeriesAndCheckpointsWithAnyThreadCount) {
       EXPECT_EQ(a.steps, b.steps);
     }
     EXPECT_EQ(sinks[0].last_checkpoint, sinks[t].last_checkpoint);
+  }
+}
+
+TEST(Threads, ARunStoppedWithOneThreadAndResumedWithTwoGivesTheUninterruptedSeries) {
+  Taps whole;
+  {
+    const Scene scene = pile_scene(1);
+    World w = build_world(scene);
+    TappingRun run(scene, w);
+    TappingOptions o;
+    o.sinks = {&whole};
+    ASSERT_EQ(run.run(o), RunOutcome::kFinished);
+  }
+  // Stop one thread's run inside tap 2 and go on with two threads.
+  const Scene one = pile_scene(1);
+  World w1 = build_world(one);
+  TappingRun first(one, w1);
+  std::atomic<bool> stop{false};
+  Taps part;
+  TappingOptions o;
+  o.sinks = {&part};
+  o.stop = &stop;
+  o.progress_every = 500;
+  o.on_progress = [&] {
+    if (first.taps_done() >= 1) stop = true;
+  };
+  ASSERT_EQ(first.run(o), RunOutcome::kStopped);
+  const Scene two = pile_scene(2);
+  World w2 = build_world(two);
+  TappingRun second(two, w2);
+  second.restore(decode_checkpoint(part.last_checkpoint));
+  TappingOptions rest;
+  rest.sinks = {&part};
+  ASSERT_EQ(second.run(rest), RunOutcome::kFinished);
+  ASSERT_EQ(part.taps.size(), whole.taps.size());
+  for (std::size_t k = 0; k < whole.taps.size(); ++k) {
+    EXPECT_EQ(part.taps[k].phi, whole.taps[k].phi) << "tap " << k + 1;
+    EXPECT_EQ(part.taps[k].steps, whole.taps[k].steps);
   }
 }
 

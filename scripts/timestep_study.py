@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""The tap-statistics-against-time-step study (docs/convergence.md, "Tap statistics against
+time step").
+
+  scripts/timestep_study.py export DB.sqlite   # the server's jobs -> data/timestep-study/points/
+  scripts/timestep_study.py report [--edwards build/bin/edwards] [--markdown]
+
+`export` writes, for every job of the study (label study=timestep), its taps as
+points/NAME.csv (the documented TAPS.csv columns, then time, steps, relaxation_time) and one
+row of points/jobs.csv (state, taps, code version, running time). `report` analyses those
+CSVs with `edwards analyze` (the first 10 taps discarded) and prints, per intensity and
+setting, φ̄ and σ_φ with 95 % intervals and their differences to the reference setting (gear6
+at 5e-6 s, or gear6 at 1e-5 s while that is missing) in units of the combined standard error,
+β_rel between the protocol's two intensities, the fraction of taps not at rest, the mean
+relaxation time and the steps per tap.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sqlite3
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+STUDY = os.path.join(ROOT, "data", "timestep-study")
+POINTS = os.path.join(STUDY, "points")
+DISCARD = 10
+COLUMNS = ["tap", "phi", "phi_left", "phi_right", "kinetic_energy", "at_rest",
+           "sxx", "sxy", "syx", "syy", "time", "steps", "relaxation_time"]
+SETTINGS = [("gear6", 5e-6), ("gear6", 1e-5), ("verlet", 5e-5), ("verlet", 2.5e-5),
+            ("verlet", 1e-5)]
+PROTOCOLS = {"negative g": ("negative-g-a10", "negative-g-a20"),
+             "rotating g": ("rotating-g-f0p5", "rotating-g-f1p5")}
+
+
+def number(x):
+    return "" if x is None else repr(x) if isinstance(x, float) else str(x)
+
+
+def export(db):
+    os.makedirs(POINTS, exist_ok=True)
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    jobs = con.execute("select id, scene_json, state, taps_done, taps_total, code_version, "
+                       "started_ms, finished_ms from jobs where labels like '%timestep%' "
+                       "order by id").fetchall()
+    rows = []
+    for jid, scene_json, state, done, total, version, started, finished in jobs:
+        name = json.loads(scene_json)["name"]
+        taps = con.execute("select " + ", ".join(COLUMNS) + " from taps where job_id = ? "
+                           "order by tap", (jid,)).fetchall()
+        if not taps:
+            continue
+        tmp = os.path.join(POINTS, name + ".csv.tmp")
+        with open(tmp, "w", newline="") as f:
+            f.write(",".join(COLUMNS) + "\n")
+            for t in taps:
+                f.write(",".join(number(v) for v in t) + "\n")
+        os.replace(tmp, os.path.join(POINTS, name + ".csv"))
+        rows.append([name, state, done, total, version, started or "", finished or ""])
+    with open(os.path.join(POINTS, "jobs.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["name", "state", "taps_done", "taps_total", "code_version", "started_ms",
+                    "finished_ms"])
+        w.writerows(rows)
+    print(f"exported {len(rows)} jobs to {os.path.relpath(POINTS, ROOT)}")
+
+
+def read_taps(name):
+    with open(os.path.join(POINTS, name + ".csv")) as f:
+        return list(csv.DictReader(f))
+
+
+def analyze(edwards, series, reference, test_area):
+    args = [edwards, "analyze", "--reference", reference, "--test-area", repr(test_area),
+            "--discard", str(DISCARD), "--json"]
+    for n in series:
+        args += ["--series", f"{n}={os.path.join(POINTS, n + '.csv')}"]
+    out = subprocess.run(args, capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(out.stderr.strip())
+    return {s["name"]: s for s in json.loads(out.stdout)["series"]}
+
+
+def se(ci):
+    return (ci[1] - ci[0]) / (2 * 1.959964)
+
+
+def report(edwards, markdown):
+    available = {f[:-4] for f in os.listdir(POINTS) if f.endswith(".csv") and f != "jobs.csv"}
+    out = []
+    for protocol, intensities in PROTOCOLS.items():
+        beta = {}
+        for intensity in intensities:
+            scene = json.load(open(os.path.join(STUDY, "scenes",
+                                                f"{intensity}-gear6-1e-05.json")))
+            area = scene["measure"]["test_volume"]["size"] ** 2
+            names = [f"{intensity}-{i}-{dt:g}" for i, dt in SETTINGS]
+            names = [n for n in names if n in available and len(read_taps(n)) >= DISCARD + 50]
+            if not names:
+                continue
+            ref = next((n for n in names if n.endswith("gear6-5e-06")), None) or \
+                next((n for n in names if n.endswith("gear6-1e-05")), names[0])
+            stats = analyze(edwards, names, ref, area)
+            r = stats[ref]
+            for n in names:
+                s = stats[n]
+                taps = read_taps(n)[DISCARD:]
+                steps = [int(t["steps"]) for t in read_taps(n)]
+                per_tap = (steps[-1] - steps[DISCARD - 1]) / len(taps)
+                d_mean = (s["phi_mean"] - r["phi_mean"]) / math.hypot(se(s["phi_mean_ci95"]),
+                                                                     se(r["phi_mean_ci95"]))
+                d_std = (s["phi_std"] - r["phi_std"]) / math.hypot(se(s["phi_std_ci95"]),
+                                                                  se(r["phi_std_ci95"]))
+                out.append({
+                    "protocol": protocol, "intensity": intensity,
+                    "setting": n[len(intensity) + 1:], "reference": n == ref, "n": s["n"],
+                    "phi_mean": s["phi_mean"], "phi_mean_ci95": s["phi_mean_ci95"],
+                    "phi_std": s["phi_std"], "phi_std_ci95": s["phi_std_ci95"],
+                    "d_mean": 0.0 if n == ref else d_mean, "d_std": 0.0 if n == ref else d_std,
+                    "not_at_rest": sum(t["at_rest"] == "0" for t in taps) / len(taps),
+                    "relaxation": sum(float(t["relaxation_time"]) for t in taps) / len(taps),
+                    "steps_per_tap": per_tap})
+        # beta_rel of the stronger intensity against the weaker, per setting.
+        low, high = intensities
+        for i, dt in SETTINGS:
+            a, b = f"{low}-{i}-{dt:g}", f"{high}-{i}-{dt:g}"
+            if a in available and b in available and min(len(read_taps(a)),
+                                                            len(read_taps(b))) >= DISCARD + 50:
+                scene = json.load(open(os.path.join(STUDY, "scenes", f"{low}-gear6-1e-05.json")))
+                area = scene["measure"]["test_volume"]["size"] ** 2
+                try:
+                    s = analyze(edwards, [a, b], a, area)[b]
+                    beta[f"{i}-{dt:g}"] = (s["beta_rel"], s["beta_rel_stderr"])
+                except RuntimeError as e:
+                    beta[f"{i}-{dt:g}"] = (None, str(e))
+        for row in out:
+            if row["protocol"] == protocol and row["intensity"] == high:
+                row["beta_rel"] = beta.get(row["setting"])
+    if markdown:
+        print("| protocol | intensity | setting | taps | φ̄ (95 % CI) | Δφ̄/SE | σ_φ (95 % CI) | "
+              "Δσ/SE | β_rel high vs low (1/m²) | not at rest | relaxation (s) | steps/tap |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for r in out:
+            b = r.get("beta_rel")
+            bt = "" if not b else (f"{b[0]:.0f} ± {b[1]:.0f}" if b[0] is not None else "n/a")
+            ref = " (ref)" if r["reference"] else ""
+            print(f"| {r['protocol']} | {r['intensity']} | {r['setting']}{ref} | {r['n']} | "
+                  f"{r['phi_mean']:.5f} [{r['phi_mean_ci95'][0]:.5f}, {r['phi_mean_ci95'][1]:.5f}] | "
+                  f"{r['d_mean']:+.2f} | {r['phi_std']:.5f} [{r['phi_std_ci95'][0]:.5f}, "
+                  f"{r['phi_std_ci95'][1]:.5f}] | {r['d_std']:+.2f} | {bt} | "
+                  f"{100 * r['not_at_rest']:.1f} % | {r['relaxation']:.3f} | "
+                  f"{r['steps_per_tap']:.0f} |")
+    else:
+        json.dump(out, sys.stdout, indent=1)
+        print()
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    e = sub.add_parser("export")
+    e.add_argument("db")
+    r = sub.add_parser("report")
+    r.add_argument("--edwards", default=os.path.join(ROOT, "build", "bin", "edwards"))
+    r.add_argument("--markdown", action="store_true")
+    a = p.parse_args()
+    if a.command == "export":
+        export(a.db)
+    else:
+        report(a.edwards, a.markdown)
+
+
+if __name__ == "__main__":
+    main()
