@@ -76,10 +76,9 @@ def main():
         s["time_step"] = 5e-5
         s["protocol"]["settle"] = "adaptive"
         s["protocol"]["preparation_time"] = 3.0
-        if kind == "negative-g":
-            s["protocol"]["period"] = 1.5
-        else:
-            s["protocol"]["rest"] = 1.5
+        # The paper's relaxation (3 s): with 1.5 s, 25-29 % of the taps ended before the pile
+        # was at rest (docs/convergence.md, "Tap statistics against time step"); adaptive
+        # settling ends most taps after 1-1.5 s anyway.
         s["measure"]["test_volume"] = {"x": 0.036, "y": 0.036, "size": 0.128}
         s["measure"]["segregation"] = True
         write(f"scenes/small/{kind}.json", s)
