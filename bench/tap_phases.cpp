@@ -24,6 +24,7 @@ struct Sample {
   double rms_speed = 0.0;  // m/s
   int contacts = 0;
   std::uint64_t step = 0;
+  double phi = -1.0;  // every rest window after the excitation, else -1
 };
 
 const char* const kPhase[] = {"excitation", "flight", "impact", "relaxation"};
@@ -46,6 +47,12 @@ int main(int argc, char** argv) {
 
   std::vector<Sample> samples;
   std::vector<std::size_t> tap_end;  // index into samples after each tap
+  std::vector<double> tap_phi;       // as measured at the end of each tap
+  const TestVolume square = test_volume_of(scene);
+  const auto window =
+      static_cast<std::size_t>(std::llround(scene.protocol.rest_window / scene.time_step));
+  const auto excitation_steps =
+      static_cast<std::size_t>(std::llround(excitation_duration(scene.protocol) / scene.time_step));
   auto last = Clock::now();
   bool tapping = false;
   int rest_contacts = 0;
@@ -61,10 +68,17 @@ int main(int argc, char** argv) {
       samples.push_back(Sample{std::chrono::duration<double>(now - last).count(),
                                std::sqrt(2.0 * world.kinetic_energy() / mass),
                                world.touching_contact_count(), world.step_count()});
+      const std::size_t in_tap = samples.size() - (tap_end.empty() ? 0 : tap_end.back());
+      if (in_tap > excitation_steps && (in_tap - excitation_steps) % window == 0) {
+        samples.back().phi = measure_volume_fraction(world, square).phi;
+      }
     }
     last = Clock::now();  // the sampling itself is not counted
   };
-  options.on_tap = [&](const TapRecord&) { tap_end.push_back(samples.size()); };
+  options.on_tap = [&](const TapRecord& t) {
+    tap_end.push_back(samples.size());
+    tap_phi.push_back(t.phi);
+  };
   run.run(options);
 
   const double dt = scene.time_step;
@@ -109,9 +123,30 @@ int main(int argc, char** argv) {
   std::printf("%-11s %12.0f %9s %12.3f %9s %16.3g\n", "tap", total_steps / taps, "",
               total_wall / taps, "", total_steps * world.body_count() / total_wall);
 
+  // How early phi is final: |phi - phi at the end of the tap| and the rms speed at each rest
+  // window after the excitation, averaged over the taps that lasted that long.
+  std::printf("after the excitation: mean |phi - phi measured| and rms speed (taps)\n");
+  for (std::size_t w = 1;; ++w) {
+    double dphi = 0.0;
+    double speed = 0.0;
+    int count = 0;
+    std::size_t start = 0;
+    for (std::size_t t = 0; t < tap_end.size(); ++t) {
+      const std::size_t k = start + excitation_steps + w * window - 1;
+      if (k < tap_end[t] && samples[k].phi >= 0.0) {
+        dphi += std::abs(samples[k].phi - tap_phi[t]);
+        speed += samples[k].rms_speed;
+        ++count;
+      }
+      start = tap_end[t];
+    }
+    if (count == 0) break;
+    std::printf("  %5.2f s  %10.2e  %10.2e m/s  (%d)\n", static_cast<double>(w * window) * dt,
+                dphi / count, speed / count, count);
+  }
+
   // The measurements at the state of the last tap: phi at every rest check (one per
   // rest_window during the relaxation), stress and the rest (kinetic energy) once per tap.
-  const TestVolume square = test_volume_of(scene);
   constexpr int kRepeats = 200;
   auto t0 = Clock::now();
   double sink = 0.0;
