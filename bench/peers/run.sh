@@ -8,8 +8,10 @@ set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
-settle=60000   # 3 s at 5e-5 s, the settle of the settled-pile benchmark
-steps=20000
+# 1.5 s of pouring (the paper pile's contacts no longer change) and 0.5 s timed: LAMMPS's
+# polygons crash between steps 45000 and 50000 of this pour (README.md, quirks).
+settle=30000
+steps=10000
 build=$root/build
 out=
 core=
