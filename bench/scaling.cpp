@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -82,7 +83,14 @@ bool in_child(F f) {
   return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
-// Writes the ns per particle-step and the RSS growth (bytes) to `report` for the parent.
+// CPU seconds of this process: on the loaded machine they vary less than wall time.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Writes the CPU ns per particle-step and the RSS growth (bytes) to `report` for the parent.
 void time_pile(int n, long steps, int report) {
   const double base_mib = rss_now_mib();
   const Scene scene = pile_scene(n);
@@ -90,9 +98,11 @@ void time_pile(int n, long steps, int report) {
   world->step(scene.gravity);  // lays the restored state out and rebuilds the broad phase
   const auto rebuilds = world->broad_phase_rebuilds();
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = cpu_seconds();
   for (long k = 0; k < steps; ++k) world->step(scene.gravity);
+  const double cpu = cpu_seconds() - c0;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double ns = 1e9 * wall / (static_cast<double>(steps) * n);
+  const double ns = 1e9 * cpu / (static_cast<double>(steps) * n);
   const int contacts = world->touching_contact_count();
   const double now = rss_now_mib();
   // ru_maxrss can trail the current RSS (the kernel syncs its counters in batches).
@@ -102,9 +112,10 @@ void time_pile(int n, long steps, int report) {
     std::perror("scaling");
   }
   std::printf(
-      "| %d | %.3f | %ld | %ld | %.1f | %.0f | %d | %.2f | %zu | %llu | %.1f | %.1f | %.0f |\n",
-      n, scene.box->width, settle_steps(n), steps, 1e6 * wall / static_cast<double>(steps), ns,
-      contacts, 2.0 * contacts / n,
+      "| %d | %.3f | %ld | %ld | %.1f | %.1f | %.0f | %d | %.2f | %zu | %llu | %.1f | %.1f | %.0f "
+      "|\n",
+      n, scene.box->width, settle_steps(n), steps, 1e6 * wall / static_cast<double>(steps),
+      1e6 * cpu / static_cast<double>(steps), ns, contacts, 2.0 * contacts / n,
       world->contacts().size(),
       static_cast<unsigned long long>(world->broad_phase_rebuilds() - rebuilds), peak, now,
       (now - base_mib) * 1048576.0 / n);
@@ -133,9 +144,10 @@ int main(int argc, char** argv) {
     }
   }
   std::printf(
-      "| N | box m | settle steps | timed steps | us/step | ns/particle-step | contacts | "
+      "| N | box m | settle steps | timed steps | wall us/step | CPU us/step | CPU ns/particle-step "
+      "| contacts | "
       "2 contacts / N | candidate pairs | broad-phase rebuilds | peak RSS MiB | RSS after MiB | "
-      "bytes/grain |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "bytes/grain |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   int report[2];
   if (pipe(report) != 0) return 1;
   struct Cost {
@@ -162,7 +174,7 @@ int main(int argc, char** argv) {
   // Linear cost: the same ns per particle-step at every N, the same bytes per added grain.
   for (const Cost& c0 : cost) {
     if (c0.n != kPaperGrains) continue;
-    std::printf("\nns/particle-step relative to N = %d:", c0.n);
+    std::printf("\nCPU ns/particle-step relative to N = %d:", c0.n);
     for (const Cost& c : cost) std::printf("  %d: %.2f", c.n, c.ns / c0.ns);
     std::printf("\n");
   }
