@@ -96,12 +96,24 @@ void time_pile(int n, long steps, int report) {
   const Scene scene = pile_scene(n);
   auto world = edwards::bench::settled_world(scene, settle_steps(n), cache_name(n));
   world->step(scene.gravity);  // lays the restored state out and rebuilds the broad phase
-  const auto rebuilds = world->broad_phase_rebuilds();
+  // Steps with a broad-phase rebuild (all bodies re-sorted, all pairs re-listed) apart: one
+  // moving grain triggers it, so they get more frequent as N grows.
+  double cpu = 0.0, rebuild_cpu = 0.0;
+  long rebuild_steps = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  const double c0 = cpu_seconds();
-  for (long k = 0; k < steps; ++k) world->step(scene.gravity);
-  const double cpu = cpu_seconds() - c0;
+  for (long k = 0; k < steps; ++k) {
+    const auto before = world->broad_phase_rebuilds();
+    const double c = cpu_seconds();
+    world->step(scene.gravity);
+    const double dc = cpu_seconds() - c;
+    cpu += dc;
+    if (world->broad_phase_rebuilds() != before) {
+      rebuild_cpu += dc;
+      ++rebuild_steps;
+    }
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const long plain_steps = steps - rebuild_steps;
   const double ns = 1e9 * cpu / (static_cast<double>(steps) * n);
   const int contacts = world->touching_contact_count();
   const double now = rss_now_mib();
@@ -112,13 +124,13 @@ void time_pile(int n, long steps, int report) {
     std::perror("scaling");
   }
   std::printf(
-      "| %d | %.3f | %ld | %ld | %.1f | %.1f | %.0f | %d | %.2f | %zu | %llu | %.1f | %.1f | %.0f "
-      "|\n",
+      "| %d | %.3f | %ld | %ld | %.1f | %.1f | %.0f | %ld | %.1f | %.0f | %d | %.2f | %zu | %.1f "
+      "| %.1f | %.0f |\n",
       n, scene.box->width, settle_steps(n), steps, 1e6 * wall / static_cast<double>(steps),
-      1e6 * cpu / static_cast<double>(steps), ns, contacts, 2.0 * contacts / n,
-      world->contacts().size(),
-      static_cast<unsigned long long>(world->broad_phase_rebuilds() - rebuilds), peak, now,
-      (now - base_mib) * 1048576.0 / n);
+      1e6 * cpu / static_cast<double>(steps), ns, rebuild_steps,
+      plain_steps > 0 ? 1e6 * (cpu - rebuild_cpu) / static_cast<double>(plain_steps) : 0.0,
+      rebuild_steps > 0 ? 1e6 * rebuild_cpu / static_cast<double>(rebuild_steps) : 0.0, contacts,
+      2.0 * contacts / n, world->contacts().size(), peak, now, (now - base_mib) * 1048576.0 / n);
 }
 
 }  // namespace
@@ -145,9 +157,9 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "| N | box m | settle steps | timed steps | wall us/step | CPU us/step | CPU ns/particle-step "
-      "| contacts | "
-      "2 contacts / N | candidate pairs | broad-phase rebuilds | peak RSS MiB | RSS after MiB | "
-      "bytes/grain |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "| steps with rebuild | CPU us, other steps | CPU us, rebuild steps | contacts | "
+      "2 contacts / N | candidate pairs | peak RSS MiB | RSS after MiB | bytes/grain |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   int report[2];
   if (pipe(report) != 0) return 1;
   struct Cost {
