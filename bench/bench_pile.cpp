@@ -1,5 +1,5 @@
-// Particle-steps per second of the paper's 1184-decagon pile (shared/peers/README.md compares
-// LAMMPS and Box2D on the same pile): poured, settled, then timed at rest.
+// Particle-steps per second of the paper's 1184-decagon pile (bench/peers/ compares LAMMPS
+// on the same pour): poured, settled, then timed at rest.
 //   build/bin/bench_pile --benchmark_counters_tabular=true
 // The settled pile is cached in the build directory (bench/settled_pile.h).
 #include <benchmark/benchmark.h>

@@ -66,14 +66,15 @@ done
 
 # One line per program: name particles steps wall_s cpu_s process_wall process_cpu top
 {
-  read -r wall user sys < "$out/edwards.time"
+  # The times are the last line: bash reports a crash ("Aborted") on the same stream before them.
+  read -r wall user sys < <(tail -n 1 "$out/edwards.time")
   awk -v w="$wall" -v c="$(echo "$user $sys" | awk '{print $1 + $2}')" '
     /^edwards / {
       for (i = 2; i <= NF; ++i) { split($i, kv, "="); v[kv[1]] = kv[2] }
       print "edwards", v["particles"], v["timed_steps"], v["timed_s"], v["timed_cpu_s"], w, c, v["top"]
     }' "$out/edwards.out"
   for kind in polygons disks; do
-    read -r wall user sys < "$out/$kind.time"
+    read -r wall user sys < <(tail -n 1 "$out/$kind.time")
     # The timed runs are the "Loop time" lines after the TIMED marker; CPU = loop x "% CPU use".
     awk -v name="LAMMPS-$kind" -v w="$wall" -v c="$(echo "$user $sys" | awk '{print $1 + $2}')" '
       /^=== TIMED/ { timed = 1 }
