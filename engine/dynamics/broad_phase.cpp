@@ -38,7 +38,13 @@ void BroadPhase::rebuild(std::span<const double> x, std::span<const double> y) {
     const double r = radius_[i] + margin_;
     boxes_[i] = Aabb{x[i] - r, y[i] - r, x[i] + r, y[i] + r};
   }
-  // Insertion sort by min_x: nearly sorted since the last rebuild.
+  // Insertion sort by min_x: nearly sorted since the last rebuild. The first build gets the
+  // bodies in placement order (row by row), for which insertion sort is quadratic: sort them.
+  if (!built_) {
+    std::sort(order_.begin(), order_.end(), [&](std::uint32_t p, std::uint32_t q) {
+      return boxes_[p].min_x < boxes_[q].min_x || (boxes_[p].min_x == boxes_[q].min_x && p < q);
+    });
+  }
   for (std::size_t a = 1; a < n; ++a) {
     const std::uint32_t body = order_[a];
     const double key = boxes_[body].min_x;
