@@ -32,7 +32,7 @@ if [ $((steps % 10)) -ne 0 ]; then
   exit 2
 fi
 command -v lmp > /dev/null || { echo "$0: needs LAMMPS: apt-get install -y lammps" >&2; exit 2; }
-[ -n "$out" ] || out=$(mktemp -d /tmp/edwards-peers.XXXXXX)
+[ -n "$out" ] || out=$build/peers-run   # beside the build, overwritten by the next run
 mkdir -p "$out"
 export OMP_NUM_THREADS=1
 pin=()
