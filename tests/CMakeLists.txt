@@ -14,7 +14,9 @@ gtest_discover_tests(edwards_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABEL
 # Long physics runs, excluded from scripts/test: run them with `ctest -L long`.
 file(GLOB EDWARDS_LONG_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/long/*.cpp)
 if(EDWARDS_LONG_TESTS)
-  add_executable(edwards_long_tests ${EDWARDS_LONG_TESTS})
+  # The narrow phase's previous implementation, the reference of test_overlap_bitwise_long.cpp.
+  add_executable(edwards_long_tests ${EDWARDS_LONG_TESTS}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/unit/overlap_reference.cpp)
   target_link_libraries(edwards_long_tests PRIVATE edwards_engine edwards_analysis GTest::gtest_main
                         edwards_warnings)
   target_compile_definitions(edwards_long_tests PRIVATE
