@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -333,124 +334,265 @@ struct Lens {
   int q_out;
 };
 
-// Whether the vertices of `chain` from index `first` to `last` (cyclic) lie inside
-// conv(v[a], v[b], v[c], v[d]) (counter-clockwise; b == c or d == a allowed) by the margin: a
-// part of polygon v that holds the other polygon's cap in a light contact. Inside it by the
-// margin means inside v by the margin.
-bool chain_in_quad(std::span<const Vec2> chain, int first, int last, std::span<const Vec2> v, int a,
-                   int b, int c, int d, double margin) {
-  const Vec2 va = v[a];
-  const Vec2 vb = v[b];
-  const Vec2 vc = v[c];
-  const Vec2 vd = v[d];
-  const Vec2 eab = vb - va;
-  const Vec2 ebc = vc - vb;
-  const Vec2 ecd = vd - vc;
-  const Vec2 eda = va - vd;
-  const double tab = margin * norm1(eab);
-  // A degenerate side gets an infinitely negative margin, so that it never fails.
-  const double tbc = b != c ? margin * norm1(ebc) : -HUGE_VAL;
-  const double tcd = margin * norm1(ecd);
-  const double tda = d != a ? margin * norm1(eda) : -HUGE_VAL;
-  const int n = static_cast<int>(chain.size());
+// Two doubles side by side, in one SSE2 register where there is one. Each operation is the
+// IEEE operation of each lane, rounded as the scalar one: a lane holds exactly the bits of the
+// scalar expression it stands for, at about half the instructions.
+#if defined(__SSE2__)
+struct D2 {
+  __m128d v;
+};
+inline D2 operator+(D2 a, D2 b) { return {_mm_add_pd(a.v, b.v)}; }
+inline D2 operator-(D2 a, D2 b) { return {_mm_sub_pd(a.v, b.v)}; }
+inline D2 operator*(D2 a, D2 b) { return {_mm_mul_pd(a.v, b.v)}; }
+inline D2 operator/(D2 a, D2 b) { return {_mm_div_pd(a.v, b.v)}; }
+inline D2 splat(double a) { return {_mm_set1_pd(a)}; }
+// A point as (x, y).
+inline D2 load(const Vec2& a) { return {_mm_loadu_pd(&a.x)}; }
+// (a.x, b.x) and (a.y, b.y), loaded as such.
+inline D2 xs(const Vec2& a, const Vec2& b) { return {_mm_loadh_pd(_mm_load_sd(&a.x), &b.x)}; }
+inline D2 ys(const Vec2& a, const Vec2& b) { return {_mm_loadh_pd(_mm_load_sd(&a.y), &b.y)}; }
+inline void store(D2 a, Vec2& out) { _mm_storeu_pd(&out.x, a.v); }
+inline double low(D2 a) { return _mm_cvtsd_f64(a.v); }
+inline double high(D2 a) { return _mm_cvtsd_f64(_mm_unpackhi_pd(a.v, a.v)); }
+// (a.low, b.low) and (a.high, b.high): the x and the y coordinates of two points.
+inline D2 lows(D2 a, D2 b) { return {_mm_unpacklo_pd(a.v, b.v)}; }
+inline D2 highs(D2 a, D2 b) { return {_mm_unpackhi_pd(a.v, b.v)}; }
+// (a.high, a.low)
+inline D2 swapped(D2 a) { return {_mm_shuffle_pd(a.v, a.v, 1)}; }
+// Clears the sign bits, as std::abs; and is commutative, which saves copies of the mask.
+inline D2 abs(D2 a) {
+  return {_mm_and_pd(a.v, _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff)))};
+}
+// Negating a lane is exact, so -x > t says exactly x < -t.
+inline D2 negate_low(D2 a) { return {_mm_xor_pd(a.v, _mm_set_sd(-0.0))}; }
+inline D2 negate_high(D2 a) { return {_mm_xor_pd(a.v, _mm_setr_pd(0.0, -0.0))}; }
+// b in the lanes set in `lanes` (bit 0 low, bit 1 high), a in the others.
+inline D2 replace(D2 a, D2 b, int lanes) {
+  constexpr double kOnes = std::bit_cast<double>(~std::uint64_t{0});
+  alignas(16) static constexpr double kMasks[4][2] = {
+      {0.0, 0.0}, {kOnes, 0.0}, {0.0, kOnes}, {kOnes, kOnes}};
+  const __m128d mask = _mm_load_pd(kMasks[lanes]);
+  return {_mm_or_pd(_mm_andnot_pd(mask, a.v), _mm_and_pd(mask, b.v))};
+}
+
+struct Mask {
+  __m128d v;
+};
+inline Mask operator&(Mask a, Mask b) { return {_mm_and_pd(a.v, b.v)}; }
+inline Mask operator|(Mask a, Mask b) { return {_mm_or_pd(a.v, b.v)}; }
+inline Mask greater(D2 a, D2 b) { return {_mm_cmpgt_pd(a.v, b.v)}; }
+inline Mask greater_equal(D2 a, D2 b) { return {_mm_cmpge_pd(a.v, b.v)}; }
+inline Mask none() { return {_mm_setzero_pd()}; }
+inline bool all(Mask m) { return _mm_movemask_pd(m.v) == 3; }
+inline bool any(Mask m) { return _mm_movemask_pd(m.v) != 0; }
+#else
+struct D2 {
+  double lo;
+  double hi;
+};
+inline D2 operator+(D2 a, D2 b) { return {a.lo + b.lo, a.hi + b.hi}; }
+inline D2 operator-(D2 a, D2 b) { return {a.lo - b.lo, a.hi - b.hi}; }
+inline D2 operator*(D2 a, D2 b) { return {a.lo * b.lo, a.hi * b.hi}; }
+inline D2 operator/(D2 a, D2 b) { return {a.lo / b.lo, a.hi / b.hi}; }
+inline D2 splat(double a) { return {a, a}; }
+inline D2 load(const Vec2& a) { return {a.x, a.y}; }
+inline D2 xs(const Vec2& a, const Vec2& b) { return {a.x, b.x}; }
+inline D2 ys(const Vec2& a, const Vec2& b) { return {a.y, b.y}; }
+inline void store(D2 a, Vec2& out) { out = {a.lo, a.hi}; }
+inline double low(D2 a) { return a.lo; }
+inline double high(D2 a) { return a.hi; }
+inline D2 lows(D2 a, D2 b) { return {a.lo, b.lo}; }
+inline D2 highs(D2 a, D2 b) { return {a.hi, b.hi}; }
+inline D2 swapped(D2 a) { return {a.hi, a.lo}; }
+inline D2 abs(D2 a) { return {std::abs(a.lo), std::abs(a.hi)}; }
+inline D2 negate_low(D2 a) { return {-a.lo, a.hi}; }
+inline D2 negate_high(D2 a) { return {a.lo, -a.hi}; }
+inline D2 replace(D2 a, D2 b, int lanes) {
+  return {(lanes & 1) != 0 ? b.lo : a.lo, (lanes & 2) != 0 ? b.hi : a.hi};
+}
+
+struct Mask {
+  bool lo;
+  bool hi;
+};
+inline Mask operator&(Mask a, Mask b) { return {a.lo && b.lo, a.hi && b.hi}; }
+inline Mask operator|(Mask a, Mask b) { return {a.lo || b.lo, a.hi || b.hi}; }
+inline Mask greater(D2 a, D2 b) { return {a.lo > b.lo, a.hi > b.hi}; }
+inline Mask greater_equal(D2 a, D2 b) { return {a.lo >= b.lo, a.hi >= b.hi}; }
+inline Mask none() { return {false, false}; }
+inline bool all(Mask m) { return m.lo && m.hi; }
+inline bool any(Mask m) { return m.lo || m.hi; }
+#endif
+
+// cross(a, b) of two vectors held as (x, y).
+inline double cross_xy(D2 a, D2 b) {
+  const D2 r = a * swapped(b);  // (a.x b.y, a.y b.x)
+  return low(r) - high(r);
+}
+
+// Two directed lines, one per lane: through (x, y) along (ex, ey), with the margin t by which
+// a point must be left of it to count as inside.
+struct Lines {
+  D2 x;
+  D2 y;
+  D2 ex;
+  D2 ey;
+  D2 t;
+};
+
+// side() of each lane's line at each lane's point: ex (wy - y) - ey (wx - x) is
+// cross(e, w - a) operation for operation.
+inline D2 sides(const Lines& l, D2 wx, D2 wy) { return l.ex * (wy - l.y) - l.ey * (wx - l.x); }
+
+// Lines from (x, y) to (xn, yn) with the margins margin * norm1(e).
+inline Lines lines_to(D2 x, D2 y, D2 xn, D2 yn, D2 margin) {
+  const D2 ex = xn - x;
+  const D2 ey = yn - y;
+  return {x, y, ex, ey, margin * (abs(ex) + abs(ey))};
+}
+
+// conv(v0, v1, v2, v3) as two pairs of sides: a = (v0->v1, v2->v3), b = (v1->v2, v3->v0).
+struct Quad {
+  Lines a;
+  Lines b;
+};
+
+// A side that is a single point (flagged in `degenerate`: bit 0 v1 == v2, bit 1 v3 == v0, by
+// index) gets an infinitely negative margin, so that it never fails. The points are loaded
+// whole and split: loading the coordinates one by one lets the compiler merge those loads with
+// the crossings' and keep the values across, which costs more than loading again.
+inline Quad quad_of(const Vec2& v0, const Vec2& v1, const Vec2& v2, const Vec2& v3, int degenerate,
+                    D2 margin) {
+  const D2 w0 = load(v0);
+  const D2 w1 = load(v1);
+  const D2 w2 = load(v2);
+  const D2 w3 = load(v3);
+  const D2 x13 = lows(w1, w3);
+  const D2 y13 = highs(w1, w3);
+  const D2 x02 = lows(w0, w2);
+  const D2 y02 = highs(w0, w2);
+  Quad quad{lines_to(x02, y02, x13, y13, margin),
+            lines_to(x13, y13, swapped(x02), swapped(y02), margin)};
+  if (degenerate != 0) quad.b.t = replace(quad.b.t, splat(-HUGE_VAL), degenerate);
+  return quad;
+}
+
+// Whether the vertices of `chain` from index `first` to `last` (cyclic) lie inside the quad by
+// the margins: a part of the other polygon that holds this polygon's cap in a light contact.
+// Inside it by the margin means inside that polygon by the margin.
+inline bool chain_in_quad(const Vec2* chain, int n, int first, int last, const Quad& quad) {
   for (int k = first;; k = next_index(k, n)) {
-    const Vec2 w = chain[k];
-    if (!(side(va, eab, w) > tab && side(vb, ebc, w) > tbc && side(vc, ecd, w) > tcd &&
-          side(vd, eda, w) > tda)) {
+    const D2 w = load(chain[k]);
+    const D2 wx = lows(w, w);
+    const D2 wy = highs(w, w);
+    if (!all(greater(sides(quad.a, wx, wy), quad.a.t) & greater(sides(quad.b, wx, wy), quad.b.t))) {
       return false;
     }
     if (k == last) return true;
   }
 }
 
-// Checks that `lens` is the overlap's structure with every sign clear, and computes the result
-// from it. Depends on nothing but the polygons, the margin and `lens`.
-bool lens_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double margin, Lens lens,
-                  Overlap& result) {
-  const int n = static_cast<int>(p.size());
-  const int m = static_cast<int>(q.size());
+// The four signs at a crossing of p's edge p0->p1 with q's edge q0->q1, in lanes (q's edge,
+// p's edge): ac = (side(q0, eq, p0), side(p0, ep, q0)), bd = (side(q0, eq, p1),
+// side(p0, ep, q1)), with the edges' 1-norms and margins.
+struct Crossing {
+  D2 ac;
+  D2 bd;
+  D2 norms;
+  D2 t;
+};
+
+inline Crossing crossing(const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1,
+                         D2 margins) {
+  const D2 x = xs(q0, p0);  // the lines' anchors
+  const D2 y = ys(q0, p0);
+  const D2 xn = xs(q1, p1);  // and their ends
+  const D2 yn = ys(q1, p1);
+  const D2 ex = xn - x;
+  const D2 ey = yn - y;
+  Crossing c;
+  c.norms = abs(ex) + abs(ey);
+  c.t = margins * c.norms;
+  // Each line's points are the other line's anchor and end: the lanes swapped.
+  c.ac = ex * (swapped(y) - y) - ey * (swapped(x) - x);
+  c.bd = ex * (swapped(yn) - y) - ey * (swapped(xn) - x);
+  return c;
+}
+
+// lens_overlap for one shape of the lens: whether p has vertices inside q (kPChain) and q
+// inside p (kQChain), at least one of them. A path per shape is short and straight.
+template <bool kPChain, bool kQChain>
+[[gnu::always_inline]] inline bool lens_shape(const Vec2* p, int n, const Vec2* q, int m,
+                                              double margin, Lens lens, Overlap& result) {
   const int i1 = lens.p_in;
   const int i2 = lens.p_out;
   const int ja = lens.q_out;
   const int jb = lens.q_in;
-  const bool p_chain = i1 != i2;  // whether p has vertices inside q
-  const bool q_chain = ja != jb;
-  if (!p_chain && !q_chain) return false;
   const int i1n = next_index(i1, n);
   const int i2n = next_index(i2, n);
   const int jan = next_index(ja, m);
   const int jbn = next_index(jb, m);
-  // X1: p's edge i1 crosses q's line ja inwards, q's edge ja crosses p's line i1 outwards.
-  const Vec2 ep1 = p[i1n] - p[i1];
-  const Vec2 eqa = q[jan] - q[ja];
-  const double tp1 = margin * norm1(ep1);
-  const double tqa = margin * norm1(eqa);
-  const double a1 = side(q[ja], eqa, p[i1]);
-  const double b1 = side(q[ja], eqa, p[i1n]);
-  const double c1 = side(p[i1], ep1, q[ja]);
-  const double d1 = side(p[i1], ep1, q[jan]);
-  if (!(a1 < -tqa && b1 > tqa && c1 > tp1 && d1 < -tp1)) return false;
-  // X2: p's edge i2 crosses q's line jb outwards, q's edge jb crosses p's line i2 inwards.
-  const Vec2 ep2 = p[i2n] - p[i2];
-  const Vec2 eqb = q[jbn] - q[jb];
-  const double tp2 = margin * norm1(ep2);
-  const double tqb = margin * norm1(eqb);
-  const double a2 = side(q[jb], eqb, p[i2]);
-  const double b2 = side(q[jb], eqb, p[i2n]);
-  const double c2 = side(p[i2], ep2, q[jb]);
-  const double d2 = side(p[i2], ep2, q[jbn]);
-  if (!(a2 > tqb && b2 < -tqb && c2 < -tp2 && d2 > tp2)) return false;
-  // Crossing angles: b1 - a1 is cross(p's edge, q's edge), and the 1-norms bound the lengths.
-  if (!(b1 - a1 >= kMinCrossingSine * norm1(ep1) * norm1(eqa) &&
-        a2 - b2 >= kMinCrossingSine * norm1(ep2) * norm1(eqb))) {
-    return false;
+  const D2 margins = splat(margin);
+  // X1: p's edge i1 crosses q's line ja inwards (a1 < -tqa, b1 > tqa), q's edge ja crosses p's
+  // line i1 outwards (c1 > tp1, d1 < -tp1); at X2, of p's edge i2 and q's edge jb, the other
+  // way round.
+  const Crossing x1 = crossing(p[i1], p[i1n], q[ja], q[jan], margins);
+  const Crossing x2 = crossing(p[i2], p[i2n], q[jb], q[jbn], margins);
+  const Mask signs = greater(negate_low(x1.ac), x1.t) & greater(negate_high(x1.bd), x1.t) &
+                     greater(negate_high(x2.ac), x2.t) & greater(negate_low(x2.bd), x2.t);
+  // Crossing angles: b1 - a1 and a2 - b2 are cross(p's edge, q's edge), and the 1-norms bound
+  // the lengths.
+  const Mask angles =
+      greater_equal(lows(x1.bd, x2.ac) - lows(x1.ac, x2.bd),
+                    splat(kMinCrossingSine) * highs(x1.norms, x2.norms) * lows(x1.norms, x2.norms));
+  if (!all(signs & angles)) return false;
+  // Where the crossings lie along p's edges (t1, t2) and along q's (s1, s2).
+  const D2 ts1 = x1.ac / (x1.ac - x1.bd);
+  const D2 ts2 = x2.ac / (x2.ac - x2.bd);
+  if constexpr (kPChain) {
+    // p's cap lies in q's part between the crossing edges, or in q's crossing edge and its
+    // neighbours when q has no vertex inside p (whose last side is a point iff m == 3).
+    const Quad quad =
+        kQChain ? quad_of(q[ja], q[jan], q[jb], q[jbn], (jan == jb) | ((jbn == ja) << 1), margins)
+                : quad_of(q[prev_index(ja, m)], q[ja], q[jan], q[next_index(jan, m)],
+                          m == 3 ? 2 : 0, margins);
+    if (!chain_in_quad(p, n, i1n, i2, quad)) return false;
+  } else if (!((low(ts2) - low(ts1)) * high(x1.norms) > 2.0 * margin)) {
+    return false;  // X1 must come before X2 along p's edge
   }
-  // Where the crossings lie along p's edges.
-  const double t1 = a1 / (a1 - b1);
-  const double t2 = a2 / (a2 - b2);
-  if (p_chain) {
-    const bool in = q_chain ? chain_in_quad(p, i1n, i2, q, ja, jan, jb, jbn, margin)
-                            : chain_in_quad(p, i1n, i2, q, prev_index(ja, m), ja, jan,
-                                            next_index(jan, m), margin);
-    if (!in) return false;
-  } else if (!((t2 - t1) * norm1(ep1) > 2.0 * margin)) {
-    return false;  // X1 must come before X2 along the edge
-  }
-  if (q_chain) {
-    const bool in = p_chain ? chain_in_quad(q, jbn, ja, p, i2, i2n, i1, i1n, margin)
-                            : chain_in_quad(q, jbn, ja, p, prev_index(i1, n), i1, i1n,
-                                            next_index(i1n, n), margin);
-    if (!in) return false;
-  } else {
-    const double s1 = c1 / (c1 - d1);
-    const double s2 = c2 / (c2 - d2);
-    if (!((s1 - s2) * norm1(eqa) > 2.0 * margin)) {
-      return false;  // X2 must come before X1 along the edge
-    }
+  if constexpr (kQChain) {
+    const Quad quad =
+        kPChain ? quad_of(p[i1], p[i1n], p[i2], p[i2n], (i1n == i2) | ((i2n == i1) << 1), margins)
+                : quad_of(p[prev_index(i1, n)], p[i1], p[i1n], p[next_index(i1n, n)],
+                          n == 3 ? 2 : 0, margins);
+    if (!chain_in_quad(q, m, jbn, ja, quad)) return false;
+  } else if (!((high(ts1) - high(ts2)) * low(x1.norms) > 2.0 * margin)) {
+    return false;  // X2 must come before X1 along q's edge
   }
 
   // Shoelace over X1, p's chain, X2, q's chain: a fan from X1, in coordinates about p[i1].
-  const Vec2 o = p[i1];
-  const Vec2 x1 = t1 * ep1;
-  const Vec2 x2 = (p[i2] - o) + t2 * ep2;
+  const D2 o = load(p[i1]);
+  const D2 c1 = lows(ts1, ts1) * (load(p[i1n]) - o);
+  const D2 p2 = load(p[i2]);
+  const D2 c2 = (p2 - o) + lows(ts2, ts2) * (load(p[i2n]) - p2);
   double twice_area = 0.0;
-  Vec2 prev = x2 - x1;
-  if (p_chain) {
-    prev = p[i1n] - o - x1;
+  D2 prev = c2 - c1;
+  if constexpr (kPChain) {
+    prev = load(p[i1n]) - o - c1;
     for (int k = i1n; k != i2;) {
       k = next_index(k, n);
-      const Vec2 r = p[k] - o - x1;
-      twice_area += cross(prev, r);
+      const D2 r = load(p[k]) - o - c1;
+      twice_area += cross_xy(prev, r);
       prev = r;
     }
-    const Vec2 r = x2 - x1;
-    twice_area += cross(prev, r);
+    const D2 r = c2 - c1;
+    twice_area += cross_xy(prev, r);
     prev = r;
   }
-  if (q_chain) {
+  if constexpr (kQChain) {
     for (int k = jbn;; k = next_index(k, m)) {
-      const Vec2 r = q[k] - o - x1;
-      twice_area += cross(prev, r);
+      const D2 r = load(q[k]) - o - c1;
+      twice_area += cross_xy(prev, r);
       prev = r;
       if (k == ja) break;
     }
@@ -458,11 +600,30 @@ bool lens_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double margi
   const double area = 0.5 * twice_area;
   if (!(area > 0.0)) return false;
   result.area = area;
-  result.c1 = o + x1;
-  result.c2 = o + x2;
+  store(o + c1, result.c1);
+  store(o + c2, result.c2);
   result.crossings = 2;
   result.contained = false;
   return true;
+}
+
+// Checks that `lens` is the overlap's structure with every sign clear, and computes the result
+// from it. Depends on nothing but the polygons, the margin and `lens`.
+[[gnu::always_inline]] inline bool lens_overlap(const Vec2* p, int n, const Vec2* q, int m,
+                                                double margin, Lens lens, Overlap& result) {
+  const bool p_chain = lens.p_in != lens.p_out;  // whether p has vertices inside q
+  const bool q_chain = lens.q_out != lens.q_in;
+  if (p_chain) {
+    return q_chain ? lens_shape<true, true>(p, n, q, m, margin, lens, result)
+                   : lens_shape<true, false>(p, n, q, m, margin, lens, result);
+  }
+  return q_chain && lens_shape<false, true>(p, n, q, m, margin, lens, result);
+}
+
+// The same out of line, for the search from scratch (one copy instead of one per call).
+[[gnu::noinline]] bool lens_overlap_call(const Vec2* p, int n, const Vec2* q, int m, double margin,
+                                         Lens lens, Overlap& result) {
+  return lens_overlap(p, n, q, m, margin, lens, result);
 }
 
 // A polygon's edges with the margin of each edge's side test, for the search from scratch.
@@ -541,7 +702,7 @@ bool find_lens(std::span<const Vec2> p, std::span<const Vec2> q, double margin, 
   if (!any_p && !any_q) return false;
   if (any_p && !single_run(p_in_q, n, lens.p_in, lens.p_out)) return false;
   if (any_q && !single_run(q_in_p, m, lens.q_in, lens.q_out)) return false;
-  if (any_p && any_q) return lens_overlap(p, q, margin, lens, result);
+  if (any_p && any_q) return lens_overlap_call(p.data(), n, q.data(), m, margin, lens, result);
   if (any_p) {
     // q's edge crossed twice has both of p's vertices next to the chain beyond it.
     const Vec2 before = p[lens.p_in];
@@ -554,7 +715,7 @@ bool find_lens(std::span<const Vec2> p, std::span<const Vec2> q, double margin, 
         continue;
       }
       lens.q_in = lens.q_out = j;
-      if (lens_overlap(p, q, margin, lens, result)) return true;
+      if (lens_overlap_call(p.data(), n, q.data(), m, margin, lens, result)) return true;
     }
     return false;
   }
@@ -567,7 +728,7 @@ bool find_lens(std::span<const Vec2> p, std::span<const Vec2> q, double margin, 
       continue;
     }
     lens.p_in = lens.p_out = i;
-    if (lens_overlap(p, q, margin, lens, result)) return true;
+    if (lens_overlap_call(p.data(), n, q.data(), m, margin, lens, result)) return true;
   }
   return false;
 }
@@ -605,8 +766,12 @@ double extent(std::span<const Vec2> p, std::span<const Vec2> q) {
 // The lens's crossing edges as the cache keeps them (a guess, verified before use).
 Lens cached_lens(const OverlapCache& cache, int n, int m) {
   const Lens lens{cache.lens_p_in, cache.lens_p_out, cache.lens_q_in, cache.lens_q_out};
-  const bool valid = lens.p_in >= 0 && lens.p_in < n && lens.p_out >= 0 && lens.p_out < n &&
-                     lens.q_in >= 0 && lens.q_in < m && lens.q_out >= 0 && lens.q_out < m;
+  // Unsigned, so that a negative index fails the bound too.
+  const auto un = static_cast<unsigned>(n);
+  const auto um = static_cast<unsigned>(m);
+  const bool valid =
+      (static_cast<unsigned>(lens.p_in) < un) & (static_cast<unsigned>(lens.p_out) < un) &
+      (static_cast<unsigned>(lens.q_in) < um) & (static_cast<unsigned>(lens.q_out) < um);
   return valid ? lens : Lens{-1, -1, -1, -1};
 }
 
@@ -618,25 +783,36 @@ void store_lens(Lens lens, OverlapCache& cache) {
   cache.lens_q_out = static_cast<std::int8_t>(lens.q_out);
 }
 
-// Full computation: the crossing edges from the cache if they prove the simple case; else the
-// separating-axis test on the subject's edges, the direct construction from scratch, and
-// clipping (which tests the clipper's edges) for anything else. A certified lens leaves every
-// edge a vertex of the other polygon a margin inside, so no separating axis exists and the
-// order of these steps doesn't matter. Clips the polygon with more vertices (the grain, when
-// the other is a wall rectangle) by the one with fewer half-planes.
-Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double scale,
-                     OverlapCache& cache) {
-  Overlap result;
-  Lens lens = cached_lens(cache, static_cast<int>(p.size()), static_cast<int>(q.size()));
-  const bool hint = lens.p_in >= 0;
-  // scale 0: the exact L1 size, computed here so that separated pairs never pay for it.
-  const double margin = kLensMargin * (scale > 0.0 ? scale : extent(p, q));
-  if (hint) {
-    if (lens_overlap(p, q, margin, lens, result)) {
-      store_lens(lens, cache);
-      return result;
-    }
+// Whether edge i of `poly` separates it from `other`: no vertex of `other` strictly inside its
+// half-plane (vertex_inside_edge(poly, i, other, 0) < 0), two vertices at a time.
+bool edge_separates(const Vec2* poly, int n, int i, const Vec2* other, int m) {
+  const D2 a = load(poly[i]);
+  const D2 e = load(poly[next_index(i, n)]) - a;
+  const Lines line{lows(a, a), highs(a, a), lows(e, e), highs(e, e), splat(0.0)};
+  Mask inside = none();
+  const Vec2* w = other;
+  const Vec2* const end = other + m;
+  for (; end - w >= 2; w += 2) {
+    const D2 w0 = load(w[0]);
+    const D2 w1 = load(w[1]);
+    inside = inside | greater(sides(line, lows(w0, w1), highs(w0, w1)), line.t);
   }
+  if (w != end) {
+    const D2 w0 = load(*w);
+    inside = inside | greater(sides(line, lows(w0, w0), highs(w0, w0)), line.t);
+  }
+  return !any(inside);
+}
+
+// Everything but the cached lens: the separating-axis test on the subject's edges, the direct
+// construction from scratch, and clipping (which tests the clipper's edges) for anything
+// else. A certified lens leaves every edge a vertex of the other polygon a margin inside, so
+// no separating axis exists and the order of these steps doesn't matter. Clips the polygon
+// with more vertices (the grain, when the other is a wall rectangle) by the one with fewer
+// half-planes. Out of line: the warm path rarely needs it.
+[[gnu::noinline]] Overlap search_overlap(std::span<const Vec2> p, std::span<const Vec2> q,
+                                         double margin, OverlapCache& cache) {
+  Lens lens = cached_lens(cache, static_cast<int>(p.size()), static_cast<int>(q.size()));
   const bool subject_is_p = p.size() >= q.size();
   const std::span<const Vec2> subject = subject_is_p ? p : q;
   const std::span<const Vec2> clipper = subject_is_p ? q : p;
@@ -645,6 +821,7 @@ Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double sc
     cache = {static_cast<std::int16_t>(edge), subject_is_p};
     return {};
   }
+  Overlap result;
   if (find_lens(p, q, margin, lens, result)) {
     store_lens(lens, cache);
     return result;
@@ -655,21 +832,31 @@ Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double sc
 
 }  // namespace
 
+// The crossing edges from the cache if they prove the simple case, else search_overlap.
 Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double scale,
                        OverlapCache& cache) {
   check_size(p, "p");
   check_size(q, "q");
+  const int n = static_cast<int>(p.size());
+  const int m = static_cast<int>(q.size());
   // Warm start: the axis that separated the pair last time usually still does. The full
   // search would then also find some separating axis and return the same empty overlap.
   const int edge = cache.separating_edge;
   if (edge >= 0) {
-    const std::span<const Vec2> poly = cache.axis_of_p ? p : q;
-    const std::span<const Vec2> other = cache.axis_of_p ? q : p;
-    if (edge < static_cast<int>(poly.size()) && vertex_inside_edge(poly, edge, other, 0) < 0) {
-      return {};
-    }
+    const bool separated = cache.axis_of_p
+                               ? edge < n && edge_separates(p.data(), n, edge, q.data(), m)
+                               : edge < m && edge_separates(q.data(), m, edge, p.data(), n);
+    if (separated) return {};
   }
-  return full_overlap(p, q, scale, cache);
+  // scale 0: the exact L1 size, computed here so that separated pairs never pay for it.
+  const double margin = kLensMargin * (scale > 0.0 ? scale : extent(p, q));
+  const Lens lens = cached_lens(cache, n, m);
+  Overlap result;
+  if (lens.p_in >= 0 && lens_overlap(p.data(), n, q.data(), m, margin, lens, result)) {
+    store_lens(lens, cache);
+    return result;
+  }
+  return search_overlap(p, q, margin, cache);
 }
 
 Overlap convex_overlap(std::span<const Vec2> p, std::span<const Vec2> q, OverlapCache& cache) {
