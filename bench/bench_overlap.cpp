@@ -1,5 +1,6 @@
 // Narrow-phase cost per call: separated pair with a warm cache, a typical light contact of two
-// grains, and a grain on a wall.
+// grains, and a grain on a wall; the contacts also with the world's scale argument (as World
+// calls it) and with a fresh cache every call (the search from scratch).
 
 #include <benchmark/benchmark.h>
 
@@ -46,6 +47,7 @@ Poly in_contact(const Poly& p, const Poly& q_base, Vec2 u, double depth) {
 struct Pair {
   Poly p;
   Poly q;
+  double scale = 0.0;  // what World passes: 4 (r_i + r_j), 8 r for a wall
   edwards::OverlapCache cache;
 };
 
@@ -65,35 +67,54 @@ std::vector<Pair> make_pairs(int kind) {
       pair.q = wall;
       for (Vec2& v : pair.q) v += Vec2{0.025 + kLarge, 1.5 * (unit(rng) - 0.5)};
       pair.q = in_contact(pair.p, pair.q, {-1.0, 0.0}, 1e-4 * kLarge);
+      pair.scale = 8.0 * kLarge;
     } else {
       pair.p = placed(edwards::regular_polygon(10, kLarge), two_pi * unit(rng), {0.0, 0.0});
       const Poly q = placed(edwards::regular_polygon(10, kSmall), two_pi * unit(rng), {0.0, 0.0});
       pair.q = in_contact(pair.p, q, u, kind == 1 ? 1e-4 * kLarge : -0.2 * kSmall);
-      if (kind == 0) edwards::convex_overlap(pair.p, pair.q, pair.cache);  // warm the cache
+      pair.scale = 4.0 * (kLarge + kSmall);
     }
+    edwards::convex_overlap(pair.p, pair.q, pair.cache);  // warm the cache
     pairs.push_back(std::move(pair));
   }
   return pairs;
 }
 
-void run(benchmark::State& state, int kind) {
+enum class Call { kWarm, kWorldScale, kFresh };
+
+void run(benchmark::State& state, int kind, Call call) {
   std::vector<Pair> pairs = make_pairs(kind);
   std::size_t i = 0;
   for (auto _ : state) {
     Pair& pair = pairs[i];
-    benchmark::DoNotOptimize(edwards::convex_overlap(pair.p, pair.q, pair.cache));
+    if (call == Call::kWarm) {
+      benchmark::DoNotOptimize(edwards::convex_overlap(pair.p, pair.q, pair.cache));
+    } else if (call == Call::kWorldScale) {
+      benchmark::DoNotOptimize(edwards::convex_overlap(pair.p, pair.q, pair.scale, pair.cache));
+    } else {
+      edwards::OverlapCache fresh;
+      benchmark::DoNotOptimize(edwards::convex_overlap(pair.p, pair.q, pair.scale, fresh));
+    }
     i = i + 1 == pairs.size() ? 0 : i + 1;
   }
   state.SetItemsProcessed(state.iterations());
 }
 
-void BM_SeparatedDecagonsWarmCache(benchmark::State& state) { run(state, 0); }
-void BM_LightContactDecagons(benchmark::State& state) { run(state, 1); }
-void BM_DecagonOnWall(benchmark::State& state) { run(state, 2); }
+void BM_SeparatedDecagonsWarmCache(benchmark::State& state) { run(state, 0, Call::kWarm); }
+void BM_LightContactDecagons(benchmark::State& state) { run(state, 1, Call::kWarm); }
+void BM_DecagonOnWall(benchmark::State& state) { run(state, 2, Call::kWarm); }
+void BM_LightContactDecagonsWorldScale(benchmark::State& state) {
+  run(state, 1, Call::kWorldScale);
+}
+void BM_DecagonOnWallWorldScale(benchmark::State& state) { run(state, 2, Call::kWorldScale); }
+void BM_LightContactDecagonsFreshCache(benchmark::State& state) { run(state, 1, Call::kFresh); }
 
 BENCHMARK(BM_SeparatedDecagonsWarmCache);
 BENCHMARK(BM_LightContactDecagons);
 BENCHMARK(BM_DecagonOnWall);
+BENCHMARK(BM_LightContactDecagonsWorldScale);
+BENCHMARK(BM_DecagonOnWallWorldScale);
+BENCHMARK(BM_LightContactDecagonsFreshCache);
 
 }  // namespace
 
