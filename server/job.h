@@ -54,4 +54,14 @@ struct JobRecord {
   std::uint64_t seed = 1;    // the scene's seed
 };
 
+// One run of a job by a worker: the edwards version that measured its taps from `first_tap`
+// until the next run's first tap (or the job's last tap). A run stopped inside a tap leaves
+// that tap to the next run, which finishes it.
+struct JobRun {
+  std::int32_t first_tap = 1;
+  std::string code_version;
+  std::int64_t started_ms = 0;
+  std::int64_t stopped_ms = 0;  // 0: not recorded (still running, or the server was killed)
+};
+
 }  // namespace edwards::server

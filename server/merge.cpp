@@ -1,26 +1,16 @@
 #include "server/merge.h"
 
-#include <cinttypes>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <stdexcept>
 
 #include "engine/experiment/scene.h"
+#include "server/identity_hash.h"
 #include "storage/run_file.h"
 
 namespace edwards::server {
 namespace {
-
-// FNV-1a, 64 bits: a stable hash (std::hash may differ between builds). Not a defence against
-// crafted collisions, which a run file's author has no reason to make.
-std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 0xcbf29ce484222325ull) {
-  for (const char c : bytes) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
 
 // "2024-05-01T06:29:51.123Z" (run files' created_at) as ms since the epoch; nullopt if not.
 std::optional<std::int64_t> ms_from_iso8601(const std::optional<std::string>& text) {
@@ -69,8 +59,8 @@ void check_taps(const std::vector<TapRecord>& taps, RunStatus status, std::int32
   }
 }
 
-EndedJob ended_job_of(const RunFile& run, const std::string& path,
-                      const std::map<std::string, std::string>& labels) {
+ImportedJob ended_job_of(const RunFile& run, const std::string& path,
+                         const std::map<std::string, std::string>& labels) {
   const RunFile::Status status = run.status();
   const std::vector<TapRecord> taps = run.taps();
   const nlohmann::json source = run.scene();
@@ -87,7 +77,7 @@ EndedJob ended_job_of(const RunFile& run, const std::string& path,
   }
   check_taps(taps, status.status, scene.protocol.taps);
 
-  EndedJob ended;
+  ImportedJob ended;
   NewJob& job = ended.job;
   job.name = scene.name;
   job.scene_json = source.dump();
@@ -116,12 +106,7 @@ EndedJob ended_job_of(const RunFile& run, const std::string& path,
 
 std::string merge_request_id(const std::string& scene_json, std::uint64_t seed,
                              const std::string& code_version, const std::string& created_at) {
-  // Fields separated by NUL, which none of them holds, so no two lists hash the same text.
-  const std::string identity =
-      scene_json + '\0' + std::to_string(seed) + '\0' + code_version + '\0' + created_at;
-  char hex[17];
-  std::snprintf(hex, sizeof(hex), "%016" PRIx64, fnv1a(identity));
-  return std::string("merge-") + hex;
+  return "merge-" + identity_hash({scene_json, std::to_string(seed), code_version, created_at});
 }
 
 MergeResult merge_run_file(Store& store, const std::string& path,

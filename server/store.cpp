@@ -1,7 +1,5 @@
 #include "server/store.h"
 
-#include "storage/tap_row.h"
-
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -9,6 +7,7 @@
 
 #include "engine/analysis/stats.h"
 #include "storage/segregation_json.h"
+#include "storage/tap_row.h"
 
 namespace edwards::server {
 namespace {
@@ -92,6 +91,19 @@ ALTER TABLE jobs ADD COLUMN code_version TEXT NOT NULL DEFAULT '';
 ALTER TABLE jobs ADD COLUMN seed INTEGER NOT NULL DEFAULT 1;
 )sql";
 
+// Version 4: the runs of each job (which edwards measured which taps), for job folders and
+// campaigns that span code versions.
+constexpr const char* kSchemaV4 = R"sql(
+CREATE TABLE job_runs (
+  job_id INTEGER NOT NULL REFERENCES jobs (id),
+  first_tap INTEGER NOT NULL,
+  code_version TEXT NOT NULL,
+  started_ms INTEGER NOT NULL,
+  stopped_ms INTEGER,
+  PRIMARY KEY (job_id, first_tap)
+) WITHOUT ROWID;
+)sql";
+
 constexpr const char* kJobColumns =
     "j.id, j.name, j.state, j.scene_json, j.request_id, j.priority, j.labels, j.created_ms, "
     "j.started_ms, j.finished_ms, j.error_message, j.taps_total, j.taps_done, s.n, s.mean, "
@@ -169,6 +181,11 @@ void migrate(sqlite::Database& db, const std::string& path) {
     db.exec(kSchemaV3);
     fill_seeds(db);
     db.exec("PRAGMA user_version = 3;");
+    t.commit();
+  }
+  if (version < 4) {
+    sqlite::Transaction t(db);
+    db.exec(std::string(kSchemaV4) + "PRAGMA user_version = 4;");
     t.commit();
   }
 }
@@ -274,27 +291,51 @@ std::pair<JobRecord, bool> Store::insert_job(const NewJob& job) {
   return {*this->job(id), inserted};
 }
 
-std::pair<JobRecord, bool> Store::import_job(const EndedJob& ended) {
+std::pair<JobRecord, bool> Store::import_job(const ImportedJob& imported) {
   std::int64_t id = 0;
   bool inserted = false;
   {
     std::lock_guard lock(write_mutex_);
     sqlite::Transaction t(writer_);
-    if (const auto existing = id_of_request(ended.job.request_id)) {
+    if (const auto existing = id_of_request(imported.job.request_id)) {
       id = *existing;
     } else {
-      id = insert_job_row(ended.job, ended.state, ended.created_ms);
+      id = insert_job_row(imported.job, imported.state, imported.created_ms);
       sqlite::Statement times = writer_.prepare(
           "UPDATE jobs SET started_ms = ?2, finished_ms = ?3, error_message = ?4 WHERE id = ?1");
-      times.bind_int64(1, id).bind_int64(2, ended.started_ms);
-      if (ended.finished_ms != 0) {
-        times.bind_int64(3, ended.finished_ms);
+      times.bind_int64(1, id);
+      // NULL, not 0, for a job never started: mark_running keeps a started_ms it finds.
+      if (imported.started_ms != 0) {
+        times.bind_int64(2, imported.started_ms);
+      } else {
+        times.bind_null(2);
+      }
+      if (imported.finished_ms != 0) {
+        times.bind_int64(3, imported.finished_ms);
       } else {
         times.bind_null(3);
       }
-      times.bind_text(4, ended.error_message).run();
-      for (const TapRecord& tap : ended.taps) insert_tap(id, tap);
+      times.bind_text(4, imported.error_message).run();
+      for (const TapRecord& tap : imported.taps) insert_tap(id, tap);
       update_summary(id);
+      for (const auto& [tap, blob] : imported.checkpoints) {
+        insert_checkpoint(id, tap, blob, now_ms());
+      }
+      sqlite::Statement run = writer_.prepare(
+          "INSERT INTO job_runs (job_id, first_tap, code_version, started_ms, stopped_ms) "
+          "VALUES (?1, ?2, ?3, ?4, ?5)");
+      for (const JobRun& r : imported.runs) {
+        run.bind_int64(1, id)
+            .bind_int64(2, r.first_tap)
+            .bind_text(3, r.code_version)
+            .bind_int64(4, r.started_ms);
+        if (r.stopped_ms != 0) {
+          run.bind_int64(5, r.stopped_ms);
+        } else {
+          run.bind_null(5);
+        }
+        run.run();
+      }
       inserted = true;
     }
     t.commit();
@@ -309,6 +350,52 @@ std::optional<JobRecord> Store::job(std::int64_t id) const {
   s.bind_int64(1, id);
   if (!s.step()) return std::nullopt;
   return read_job(s);
+}
+
+std::optional<StoredJob> Store::stored_job(std::int64_t id) const {
+  sqlite::Database db = reader();
+  // One read transaction: WAL gives it one snapshot, so taps, checkpoints and runs agree even
+  // while a worker commits taps meanwhile.
+  db.exec("BEGIN");
+  StoredJob stored;
+  {
+    sqlite::Statement s =
+        db.prepare(std::string("SELECT ") + kJobColumns + kJobFrom + " WHERE j.id = ?1");
+    s.bind_int64(1, id);
+    if (!s.step()) return std::nullopt;
+    stored.record = read_job(s);
+  }
+  {
+    sqlite::Statement s = db.prepare(std::string("SELECT ") + kTapColumns +
+                                     " FROM taps WHERE job_id = ?1 ORDER BY tap");
+    s.bind_int64(1, id);
+    while (s.step()) stored.taps.push_back(tap_from_row(s));
+  }
+  {
+    sqlite::Statement s =
+        db.prepare("SELECT tap, blob FROM checkpoints WHERE job_id = ?1 ORDER BY tap DESC");
+    s.bind_int64(1, id);
+    while (s.step()) {
+      stored.checkpoints.emplace_back(static_cast<std::int32_t>(s.column_int64(0)),
+                                      s.column_blob(1));
+    }
+  }
+  {
+    sqlite::Statement s = db.prepare(
+        "SELECT first_tap, code_version, started_ms, stopped_ms FROM job_runs WHERE job_id = ?1 "
+        "ORDER BY first_tap");
+    s.bind_int64(1, id);
+    while (s.step()) {
+      JobRun r;
+      r.first_tap = static_cast<std::int32_t>(s.column_int64(0));
+      r.code_version = s.column_text(1);
+      r.started_ms = s.column_int64(2);
+      r.stopped_ms = s.is_null(3) ? 0 : s.column_int64(3);
+      stored.runs.push_back(r);
+    }
+  }
+  db.exec("COMMIT");
+  return stored;
 }
 
 std::vector<JobRecord> Store::list_jobs(const JobFilter& filter, std::int64_t after_id,
@@ -394,17 +481,55 @@ void Store::mark_running(std::int64_t id) {
 
 void Store::mark_queued(std::int64_t id) {
   std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  stop_current_run(id);
   writer_.prepare("UPDATE jobs SET state = 'QUEUED' WHERE id = ?1").bind_int64(1, id).run();
+  t.commit();
 }
 
 void Store::mark_ended(std::int64_t id, JobState state, const std::string& error_message) {
   std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  stop_current_run(id);
   writer_.prepare("UPDATE jobs SET state = ?2, finished_ms = ?3, error_message = ?4 WHERE id = ?1")
       .bind_int64(1, id)
       .bind_text(2, to_string(state))
       .bind_int64(3, now_ms())
       .bind_text(4, error_message)
       .run();
+  t.commit();
+}
+
+// Only a RUNNING job has a current run: a queued job cancelled, or one left RUNNING by a killed
+// server, keeps its last run's stop unrecorded rather than wrong.
+void Store::stop_current_run(std::int64_t id) {
+  writer_
+      .prepare(
+          "UPDATE job_runs SET stopped_ms = ?2 WHERE job_id = ?1 AND stopped_ms IS NULL AND "
+          "first_tap = (SELECT max(first_tap) FROM job_runs WHERE job_id = ?1) AND "
+          "(SELECT state FROM jobs WHERE id = ?1) = 'RUNNING'")
+      .bind_int64(1, id)
+      .bind_int64(2, now_ms())
+      .run();
+}
+
+void Store::start_run(std::int64_t id, std::int32_t first_tap, const std::string& code_version) {
+  std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  writer_.prepare("DELETE FROM job_runs WHERE job_id = ?1 AND first_tap >= ?2")
+      .bind_int64(1, id)
+      .bind_int64(2, first_tap)
+      .run();
+  writer_
+      .prepare(
+          "INSERT INTO job_runs (job_id, first_tap, code_version, started_ms) "
+          "VALUES (?1, ?2, ?3, ?4)")
+      .bind_int64(1, id)
+      .bind_int64(2, first_tap)
+      .bind_text(3, code_version)
+      .bind_int64(4, now_ms())
+      .run();
+  t.commit();
 }
 
 void Store::update_summary(std::int64_t id) {
@@ -488,9 +613,8 @@ void Store::append_tap(std::int64_t id, const TapRecord& tap) {
   t.commit();
 }
 
-void Store::save_checkpoint(std::int64_t id, std::int32_t tap, const std::string& blob) {
-  std::lock_guard lock(write_mutex_);
-  sqlite::Transaction t(writer_);
+void Store::insert_checkpoint(std::int64_t id, std::int32_t tap, const std::string& blob,
+                              std::int64_t created_ms) {
   writer_
       .prepare(
           "INSERT OR REPLACE INTO checkpoints (job_id, tap, blob, created_ms) "
@@ -498,8 +622,14 @@ void Store::save_checkpoint(std::int64_t id, std::int32_t tap, const std::string
       .bind_int64(1, id)
       .bind_int64(2, tap)
       .bind_blob(3, blob)
-      .bind_int64(4, now_ms())
+      .bind_int64(4, created_ms)
       .run();
+}
+
+void Store::save_checkpoint(std::int64_t id, std::int32_t tap, const std::string& blob) {
+  std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  insert_checkpoint(id, tap, blob, now_ms());
   writer_
       .prepare(
           "DELETE FROM checkpoints WHERE job_id = ?1 AND tap NOT IN (SELECT tap FROM "

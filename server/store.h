@@ -25,16 +25,28 @@ struct NewJob {
   std::uint64_t seed = 1;    // the scene's seed
 };
 
-// A job that ran elsewhere (the run file of `edwards task` or `edwards run --out`), stored
-// whole by Store::import_job.
-struct EndedJob {
+// A job stored whole by Store::import_job: one that ran elsewhere (the run file of `edwards task`
+// or `edwards run --out`: ended, no checkpoints) or a job folder of `edwards export` (an
+// unfinished one QUEUED with its checkpoint, which a worker resumes from).
+struct ImportedJob {
   NewJob job;
   JobState state = JobState::kSucceeded;
   std::string error_message;
   std::int64_t created_ms = 0;
-  std::int64_t started_ms = 0;
+  std::int64_t started_ms = 0;   // 0: never started
   std::int64_t finished_ms = 0;  // 0: not known
   std::vector<TapRecord> taps;
+  std::vector<std::pair<std::int32_t, std::string>> checkpoints;  // (tap, blob)
+  std::vector<JobRun> runs;
+};
+
+// Everything the store holds about one job, read in one transaction (so the checkpoints never
+// run ahead of the taps): what `edwards export` writes out.
+struct StoredJob {
+  JobRecord record;
+  std::vector<TapRecord> taps;
+  std::vector<std::pair<std::int32_t, std::string>> checkpoints;  // newest first
+  std::vector<JobRun> runs;                                       // by first tap
 };
 
 struct JobFilter {
@@ -49,8 +61,8 @@ struct JobFilter {
 // writer connection under `write_mutex_`; reads open their own read-only connection, which WAL
 // lets run beside the writer. Thread-safe.
 //
-// Schema (user_version 3; version 2 lacked jobs.code_version and jobs.seed, version 1 also
-// analysis_cache):
+// Schema (user_version 4; version 3 lacked job_runs, version 2 also jobs.code_version and
+// jobs.seed, version 1 also analysis_cache):
 //   jobs(id INTEGER PRIMARY KEY, name, state, scene_json, request_id UNIQUE (NULL: none),
 //        priority, labels JSON object, created_ms, started_ms, finished_ms, error_message,
 //        taps_total, taps_done, code_version ('' for jobs older than version 3),
@@ -60,9 +72,11 @@ struct JobFilter {
 //   checkpoints(job_id, tap, blob, created_ms; PRIMARY KEY (job_id, tap)): the newest 2
 //   job_summaries(job_id PRIMARY KEY, n, mean, std, mean_lo, mean_hi, std_lo, std_hi, last_phi)
 //   analysis_cache(key TEXT PRIMARY KEY, json, created_ms): the newest kAnalysesKept
+//   job_runs(job_id, first_tap, code_version, started_ms, stopped_ms (NULL: not recorded);
+//            PRIMARY KEY (job_id, first_tap)): which edwards measured which taps
 class Store {
  public:
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
   // 'EDWS': an edwardsd database (a run file is 'EDWD').
   static constexpr std::int32_t kApplicationId = 0x45445753;
   static constexpr int kCheckpointsKept = 2;
@@ -77,11 +91,12 @@ class Store {
   // Inserts a QUEUED job. With a request_id that is already stored, inserts nothing and
   // returns that job; `.second` says whether the job is new.
   std::pair<JobRecord, bool> insert_job(const NewJob& job);
-  // Stores an ended job with all its taps and their summary in one transaction: all of it or,
-  // on an error, nothing. With a request_id already stored, stores nothing and returns that
-  // job; `.second` says whether the job is new.
-  std::pair<JobRecord, bool> import_job(const EndedJob& job);
+  // Stores a job with all its taps, their summary, its checkpoints and runs in one
+  // transaction: all of it or, on an error, nothing. With a request_id already stored, stores
+  // nothing and returns that job; `.second` says whether the job is new.
+  std::pair<JobRecord, bool> import_job(const ImportedJob& job);
   std::optional<JobRecord> job(std::int64_t id) const;
+  std::optional<StoredJob> stored_job(std::int64_t id) const;
   // Jobs with id > after_id in id order (submission order), at most `limit`.
   std::vector<JobRecord> list_jobs(const JobFilter& filter, std::int64_t after_id, int limit) const;
   // Number of jobs in each state (states without jobs are absent).
@@ -94,8 +109,12 @@ class Store {
   // Returns their ids.
   std::vector<std::int64_t> requeue_running();
   void mark_running(std::int64_t id);  // started_ms is kept from the first start
+  // mark_queued and mark_ended also record when the job's current run stopped.
   void mark_queued(std::int64_t id);
   void mark_ended(std::int64_t id, JobState state, const std::string& error_message = "");
+  // A worker starts measuring the job from `first_tap` with this code version: runs from that
+  // tap on (whose taps were deleted by truncate_taps_after) are replaced by this one.
+  void start_run(std::int64_t id, std::int32_t first_tap, const std::string& code_version);
 
   // Inserts the tap, updates taps_done and the summary, in one transaction.
   void append_tap(std::int64_t id, const TapRecord& tap);
@@ -122,6 +141,9 @@ class Store {
   std::int64_t insert_job_row(const NewJob& job, JobState state, std::int64_t created_ms);
   void insert_tap(std::int64_t id, const TapRecord& tap);
   void update_summary(std::int64_t id);
+  void insert_checkpoint(std::int64_t id, std::int32_t tap, const std::string& blob,
+                         std::int64_t created_ms);
+  void stop_current_run(std::int64_t id);
 
   std::string path_;
   std::mutex write_mutex_;

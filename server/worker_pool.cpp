@@ -9,6 +9,7 @@
 #include "engine/experiment/checkpoint.h"
 #include "engine/experiment/scene.h"
 #include "engine/experiment/tapping.h"
+#include "engine/version.h"
 #include "server/log.h"
 
 namespace edwards::server {
@@ -128,6 +129,7 @@ void WorkerPool::run_job(std::int64_t id) {
     }
     const bool resumed = run.taps_done() > 0 || run.prepared();
     store_.truncate_taps_after(id, run.taps_done());
+    store_.start_run(id, run.taps_done() + 1, version_string());
     store_.mark_running(id);
     {
       // progress() and totals() read these under the lock; bodies != 0 marks them set.

@@ -5,6 +5,7 @@
 
 #include "server/job_queue.h"
 #include "server/store.h"
+#include "storage/sqlite.h"
 #include "tests/unit/temp_dir.h"
 
 namespace edwards::server {
@@ -54,10 +55,11 @@ TEST(Store, MigratesAVersion1Database) {
     Store store(path);
     id = store.insert_job(new_job("kept")).first.id;
   }
-  {  // What version 1 looked like: no analysis cache, no code version or seed.
+  {  // What version 1 looked like: no runs, no analysis cache, no code version or seed.
     sqlite::Database db(path, SQLITE_OPEN_READWRITE);
     db.exec(
-        "DROP TABLE analysis_cache; ALTER TABLE jobs DROP COLUMN code_version; "
+        "DROP TABLE job_runs; DROP TABLE analysis_cache; ALTER TABLE jobs DROP COLUMN "
+        "code_version; "
         "ALTER TABLE jobs DROP COLUMN seed; PRAGMA user_version = 1;");
   }
   Store store(path);
@@ -84,11 +86,11 @@ TEST(Store, MigratesAVersion2DatabaseGivingEachJobItsSeed) {
     job.scene_json = R"({"name": "b"})";
     unseeded = store.insert_job(job).first.id;
   }
-  {  // What version 2 looked like: jobs without code_version and seed.
+  {  // What version 2 looked like: no runs, jobs without code_version and seed.
     sqlite::Database db(path, SQLITE_OPEN_READWRITE);
     db.exec(
-        "ALTER TABLE jobs DROP COLUMN code_version; ALTER TABLE jobs DROP COLUMN seed; "
-        "PRAGMA user_version = 2;");
+        "DROP TABLE job_runs; ALTER TABLE jobs DROP COLUMN code_version; ALTER TABLE jobs DROP "
+        "COLUMN seed; PRAGMA user_version = 2;");
   }
   Store store(path);
   EXPECT_EQ(store.job(seeded)->seed, 18446744073709551615ull);
@@ -103,7 +105,7 @@ TEST(Store, MigratesAVersion2DatabaseGivingEachJobItsSeed) {
   sqlite::Database db(path, SQLITE_OPEN_READONLY);
   sqlite::Statement v = db.prepare("PRAGMA user_version");
   ASSERT_TRUE(v.step());
-  EXPECT_EQ(v.column_int64(0), 3);
+  EXPECT_EQ(v.column_int64(0), Store::kSchemaVersion);
 }
 
 TEST(Store, RefusesAForeignOrNewerDatabase) {
@@ -204,6 +206,57 @@ TEST(Store, RunningJobsAreRequeuedAndStatesFilter) {
   label.label_value = "b";
   EXPECT_TRUE(store.list_jobs(label, 0, 10).empty());
   EXPECT_EQ(store.list_jobs({}, a, 10).size(), 2u);
+}
+
+TEST(StoreRuns, RecordWhichCodeVersionMeasuredWhichTaps) {
+  TempDir dir;
+  Store store(dir.file("s.sqlite"));
+  const std::int64_t id = store.insert_job(NewJob{"s", "{}", "", 0, {}, 10, "v1", 1}).first.id;
+  store.start_run(id, 1, "v1");
+  store.mark_running(id);
+  store.mark_queued(id);  // stopped: the run's end is recorded
+  store.start_run(id, 5, "v2");
+  store.mark_running(id);
+  store.start_run(id, 3, "v3");  // resumed from an earlier checkpoint: v2's taps are gone
+  store.mark_running(id);
+  store.mark_ended(id, JobState::kSucceeded);
+  const std::vector<JobRun> runs = store.stored_job(id)->runs;
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].first_tap, 1);
+  EXPECT_EQ(runs[0].code_version, "v1");
+  EXPECT_GE(runs[0].stopped_ms, runs[0].started_ms);
+  EXPECT_GT(runs[0].started_ms, 0);
+  EXPECT_EQ(runs[1].first_tap, 3);
+  EXPECT_EQ(runs[1].code_version, "v3");
+  EXPECT_NE(runs[1].stopped_ms, 0);
+
+  // A queued job cancelled, or one left RUNNING by a killed server, has no current run: its
+  // last run's end stays unrecorded rather than wrong.
+  const std::int64_t other = store.insert_job(NewJob{"s", "{}", "", 0, {}, 10, "v1", 1}).first.id;
+  store.start_run(other, 1, "v1");
+  store.mark_running(other);
+  store.requeue_running();
+  store.mark_ended(other, JobState::kCancelled);
+  EXPECT_EQ(store.stored_job(other)->runs.at(0).stopped_ms, 0);
+}
+
+TEST(StoreRuns, AVersion3DatabaseGetsTheRunsTable) {
+  TempDir dir;
+  const std::string path = dir.file("s.sqlite");
+  std::int64_t id = 0;
+  {
+    Store store(path);
+    id = store.insert_job(NewJob{"s", "{}", "kept", 0, {}, 10, "v1", 1}).first.id;
+  }
+  {
+    sqlite::Database db(path, SQLITE_OPEN_READWRITE);
+    db.exec("DROP TABLE job_runs; PRAGMA user_version = 3;");
+  }
+  Store store(path);
+  EXPECT_EQ(store.job(id)->request_id, "kept");
+  EXPECT_TRUE(store.stored_job(id)->runs.empty());
+  store.start_run(id, 1, "v2");
+  EXPECT_EQ(store.stored_job(id)->runs.at(0).code_version, "v2");
 }
 
 TEST(JobQueue, TakesByPriorityThenAge) {
