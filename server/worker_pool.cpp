@@ -118,14 +118,27 @@ void WorkerPool::run_job(std::int64_t id) {
     World world = build_world(scene);
     TappingRun run(scene, world);
     // The newest checkpoint that decodes; the one before it if the newest is damaged.
-    for (const auto& [tap, blob] : store_.checkpoints(id)) {
+    const auto checkpoints = store_.checkpoints(id);
+    std::string unusable;
+    bool restored = false;
+    for (const auto& [tap, blob] : checkpoints) {
       try {
         run.restore(decode_checkpoint(blob));
+        restored = true;
         break;
       } catch (const std::invalid_argument& e) {
+        unusable = e.what();
         log_line(job_label(id) + ": checkpoint of tap " + std::to_string(tap) + " unusable (" +
-                 e.what() + "), trying an older one");
+                 unusable + "), trying an older one");
       }
+    }
+    // Starting over would delete the stored taps (e.g. checkpoints of another code version).
+    if (!restored && record->taps_done > 0) {
+      throw std::runtime_error((checkpoints.empty()
+                                    ? std::string("no stored checkpoint")
+                                    : "no stored checkpoint is usable (" + unusable + ")") +
+                               "; not starting over, which would delete its " +
+                               std::to_string(record->taps_done) + " taps");
     }
     const bool resumed = run.taps_done() > 0 || run.prepared();
     store_.truncate_taps_after(id, run.taps_done());

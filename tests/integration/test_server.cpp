@@ -12,6 +12,7 @@
 #include "engine/version.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "proto/tap_convert.h"
+#include "server/store.h"
 #include "server_process.h"
 #include "storage/sqlite.h"
 #include "tests/unit/temp_dir.h"
@@ -656,6 +657,34 @@ TEST_F(ServerTest, KilledAtRandomMomentsResumesToTheUninterruptedSeries) {
   // The kills hit the running job (the log holds every round's lines).
   const std::string log = server->log();
   EXPECT_NE(log.find("was running when the server last stopped"), std::string::npos) << log;
+}
+
+TEST(WorkerTest, AJobWithTapsButNoUsableCheckpointFailsInsteadOfStartingOver) {
+  TempDir dir;
+  const std::string db = dir.file("s.sqlite");
+  std::int64_t id = 0;
+  {
+    server::Store store(db);
+    id = store
+             .insert_job(server::NewJob{
+                 "server-test", test_support::small_scene(kTaps, 3), "", 0, {}, kTaps, "old", 11})
+             .first.id;
+    TapRecord t;
+    t.tap = 1;
+    t.phi = 0.8;
+    store.append_tap(id, t);
+    store.save_checkpoint(id, 1, "a checkpoint of another code version");
+  }
+  test_support::ServerProcess server(db, dir.file("server.log"), {"--workers", "1"});
+  const auto jobs = v1::Jobs::NewStub(server.channel());
+  const test_support::WatchResult watch =
+      test_support::watch_to_end(*jobs, "jobs/" + std::to_string(id));
+  ASSERT_FALSE(watch.messages.empty());
+  EXPECT_EQ(watch.messages.back().state(), v1::Job::FAILED);
+  EXPECT_NE(watch.messages.back().error_message().find("not starting over"), std::string::npos)
+      << watch.messages.back().error_message();
+  EXPECT_EQ(test_support::stored_phi(server.channel(), "jobs/" + std::to_string(id)),
+            std::vector<double>{0.8});
 }
 
 }  // namespace
