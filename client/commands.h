@@ -13,7 +13,8 @@ void add_job_commands(CLI::App& app);
 void add_task_command(CLI::App& app);
 void add_emit_command(CLI::App& app);
 void add_merge_command(CLI::App& app);
-// export, import: jobs as job folders (docs/campaign.md).
+// export, import: jobs as job folders (docs/campaign.md); expand: the scenes of a sweep.
 void add_job_folder_commands(CLI::App& app);
+void add_expand_command(CLI::App& app);
 
 }  // namespace edwards::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   edwards::cli::add_emit_command(app);
   edwards::cli::add_merge_command(app);
   edwards::cli::add_job_folder_commands(app);
+  edwards::cli::add_expand_command(app);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }
