@@ -30,6 +30,8 @@ foreach(script ${EDWARDS_CLI_TESTS})
   add_test(NAME cli.${name} COMMAND bash ${script} ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.${name} PROPERTIES LABELS cli)
 endforeach()
+# scripts/campaign drives edwardsd through its whole life: also one of the integration tests.
+set_tests_properties(cli.campaign PROPERTIES LABELS "cli;integration" TIMEOUT 300)
 
 # Integration tests: the real edwardsd (build/bin) on free loopback ports, driven over gRPC.
 file(GLOB EDWARDS_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cpp)

@@ -1,0 +1,246 @@
+#!/usr/bin/env bash
+# scripts/campaign in a temporary git repository: two points (a scene, and a sweep point) run
+# through edwardsd, stopped by a deadline, by SIGTERM and by kill -9 of the script, committed as
+# they grow; then resumed in a fresh clone (no work folder) to the end. Every point's taps.csv,
+# in the documented columns, equals `edwards run SCENE --csv` byte for byte. Also: the lock,
+# status, export -> import -> export, idempotent import, damaged folders refused.
+# Args: BIN_DIR SOURCE_DIR
+set -euo pipefail
+bin=$1
+src=$2
+work=$(mktemp -d)
+campaign_pid=""
+cleanup() {
+  if [ -n "$campaign_pid" ]; then kill -9 "$campaign_pid" 2> /dev/null || true; fi
+  local f
+  for f in "$work"/repo/camp/.work/server.json "$work"/clone/camp/.work/server.json; do
+    if [ -f "$f" ]; then
+      kill -9 "$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["pid"])' "$f")" \
+        2> /dev/null || true
+    fi
+  done
+  rm -rf "$work"
+  return 0
+}
+trap cleanup EXIT
+cd "$work"
+fail() {
+  echo "FAIL: $*" >&2
+  for f in repo/camp/.work/campaign.log clone/camp/.work/campaign.log; do
+    [ -f "$f" ] && { echo "--- $f" >&2; cat "$f" >&2; }
+  done
+  exit 1
+}
+campaign() { python3 "$src/scripts/campaign" "$@"; }
+campaign_bg() {  # in the background, $! the script's own pid (not a subshell's)
+  python3 "$src/scripts/campaign" "$@" &
+  campaign_pid=$!
+}
+e() { "$bin/edwards" "$@"; }
+# Git of this test only: no global or system configuration, and never the source repository.
+export GIT_CONFIG_GLOBAL="$work/gitconfig" GIT_CONFIG_NOSYSTEM=1 GIT_CEILING_DIRECTORIES="$work"
+export EDWARDS_BIN="$bin"
+
+expect_error() {  # EXIT_CODE PATTERN COMMAND...: fails with that code and a line naming PATTERN
+  local code=$1 pattern=$2 rc=0
+  shift 2
+  "$@" > /dev/null 2> err.txt || rc=$?
+  [ $rc -eq "$code" ] || fail "$*: exit $rc, expected $code: $(cat err.txt)"
+  grep -q -- "$pattern" err.txt || fail "$*: no '$pattern' in: $(cat err.txt)"
+}
+
+job_field() {  # FILE KEY, or POINT KEY REV (in repo/): a field of a job.json (in commit REV)
+  if [ $# -eq 3 ]; then git show "$3:camp/points/$1/job.json"; else cat "$1"; fi |
+    python3 -c 'import json,sys; print(json.load(sys.stdin)[sys.argv[1]])' "$2"
+}
+
+# Point a: 24 grains in a 0.1 m box, 0.5 s taps; checkpoints only after the preparation, at
+# stops and at the end, so that a kill leaves committed taps after the committed checkpoint.
+# Point b: point 1 of a two-point sweep, checkpoints every 4 taps. 160 and 100 taps (the
+# campaign sets them); ref-*.json are the same scenes written here, for the reference runs.
+python3 - "$src/scenes/small/negative-g.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["name"] = "a"
+s["grains"] = [{"count": 12, "sides": 10, "circumradius": 0.009},
+               {"count": 12, "sides": 10, "circumradius": 0.00636}]
+s["box"]["width"] = 0.1
+s["measure"]["test_volume"] = {"x": 0.025, "y": 0.015, "size": 0.05}
+s["protocol"].update({"taps": 30, "period": 0.5, "pulse_accel": 15, "settle": "fixed",
+                      "preparation_time": 1.0})
+s["checkpoint_every"] = 1000
+json.dump(s, open("a.json", "w"), indent=1)
+s["protocol"]["taps"] = 160
+json.dump(s, open("ref-a.json", "w"))
+s["protocol"]["taps"] = 100
+s["name"] = "sweep-base"
+s["seed"] = 5
+s["checkpoint_every"] = 4
+json.dump({"base": s, "sweep": {"protocol.pulse_accel": [12, 18]}}, open("sweep.json", "w"))
+s["name"] = "b"
+s["protocol"]["pulse_accel"] = 18
+json.dump(s, open("ref-b.json", "w"))
+PY
+for p in a b; do
+  e run "ref-$p.json" --csv "ref-$p.csv" > "ref-$p.log" 2>&1 &
+done
+wait || fail "a reference run failed: $(cat ref-*.log)"
+
+mkdir -p repo/camp
+git -C repo init -q
+git -C repo config user.name "campaign test"
+git -C repo config user.email "test@example.invalid"
+cat > repo/camp/campaign.json <<'EOF'
+{"name": "test", "workers": 2,
+ "points": [{"scene": "../../a.json", "taps": 160},
+            {"sweep": "../../sweep.json", "index": 1, "name": "b", "taps": 100, "priority": 1}]}
+EOF
+echo mine > repo/other.txt
+git -C repo add other.txt  # staged by someone else: the campaign must not commit it
+cd repo
+
+# Bad input names the field.
+echo '{"name": "test", "points": [{"scene": "x.json", "tap": 3}]}' > bad.json
+mkdir badcamp && cp bad.json badcamp/campaign.json
+expect_error 2 'points\[0\].tap: unknown key' campaign run badcamp --for 5m
+expect_error 2 "'2h30' is not a duration" campaign run camp --for 2h30
+rm -rf badcamp bad.json
+
+# 1. A deadline stops it midway: clean stop, so every checkpoint is at the last tap.
+start=$(date +%s)
+campaign run camp --for 2s --stop-margin 0s --export-every 1s --commit-every 1s ||
+  fail "campaign run (deadline) exited $?"
+[ $(($(date +%s) - start)) -le 20 ] || fail "the deadline run took $(($(date +%s) - start)) s"
+total=0
+for p in a b; do
+  f=camp/points/$p/job.json
+  [ -f "$f" ] || fail "no $f"
+  n=$(job_field "$f" taps_done)
+  [ "$n" -lt 100 ] || fail "point $p: $n taps before the deadline; the test needs slower taps"
+  [ "$(job_field "$f" checkpoint_tap)" = "$n" ] || fail "$p: checkpoint not at the last tap"
+  [ "$(job_field "$f" state)" = QUEUED ] || fail "$p: state $(job_field "$f" state)"
+  total=$((total + n))
+done
+[ "$total" -gt 0 ] || fail "no tap before the deadline"
+# (grep -q on a pipe would end git early: pipefail would see its SIGPIPE)
+grep -q '^campaign camp: ' <<< "$(git log --format=%s)" ||
+  fail "no campaign commit: $(git log --oneline)"
+outside=$(git log --format= --name-only | grep -v '^camp/' | grep -v '^$' || true)
+[ -z "$outside" ] || fail "commits outside camp/: $outside"
+[ "$(git diff --cached --name-only)" = other.txt ] || fail "other.txt is no longer staged"
+grep -q '^camp/.work' <<< "$(git ls-files camp)" && fail "the work folder was committed"
+[ -z "$(git status --porcelain -- camp)" ] ||
+  fail "uncommitted campaign files: $(git status --porcelain)"
+
+# 2. SIGTERM to the campaign: the same clean stop. Meanwhile a second run is refused (lock)
+# and status reports the points.
+campaign_bg run camp --for 10m --export-every 1s --commit-every 1s
+for _ in $(seq 1 200); do
+  campaign status camp > status.txt 2>&1 && grep -q 'running (pid' status.txt && break
+  sleep 0.1
+done
+grep -q 'running (pid' status.txt || fail "status does not see the run: $(cat status.txt)"
+expect_error 2 'a campaign runs there already' campaign run camp --for 5m
+before=$(job_field camp/points/a/job.json taps_done)
+until_time=$((SECONDS + 60))
+while [ $SECONDS -lt $until_time ] &&
+  [ "$(job_field camp/points/a/job.json taps_done)" -le "$before" ]; do
+  sleep 0.2
+done
+campaign status camp > status.txt
+grep -Eq '^a +[0-9]+/160 +RUNNING +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
+grep -Eq '^b +[0-9]+/100 ' status.txt || fail "status: $(cat status.txt)"
+kill -TERM $campaign_pid
+rc=0
+wait $campaign_pid || rc=$?
+campaign_pid=""
+[ $rc -eq 0 ] || fail "campaign after SIGTERM exited $rc"
+grep -q 'stopping: received SIGTERM' camp/.work/campaign.log || fail "no SIGTERM stop in the log"
+for p in a b; do
+  f=camp/points/$p/job.json
+  [ "$(job_field "$f" checkpoint_tap)" = "$(job_field "$f" taps_done)" ] ||
+    fail "$p: checkpoint not at the last tap after SIGTERM"
+done
+[ -z "$(git status --porcelain -- camp)" ] || fail "not committed at the stop"
+
+# 3. kill -9 of the campaign once a commit holds taps of a after its checkpoint: edwardsd gets
+# SIGTERM from the kernel and checkpoints, but the last export and commit never happen.
+campaign_bg run camp --for 10m --export-every 1s --commit-every 1s
+ahead=0
+until_time=$((SECONDS + 60))
+while [ $SECONDS -lt $until_time ]; do
+  if [ "$(job_field a taps_done HEAD)" -gt "$(job_field a checkpoint_tap HEAD)" ]; then
+    ahead=1
+    break
+  fi
+  sleep 0.2
+done
+[ $ahead -eq 1 ] ||
+  fail "no commit with taps after the checkpoint: $(git show HEAD:camp/points/a/job.json)"
+server_pid=$(python3 -c 'import json; print(json.load(open("camp/.work/server.json"))["pid"])')
+kill -9 $campaign_pid
+wait $campaign_pid 2> /dev/null || true
+campaign_pid=""
+for _ in $(seq 1 100); do kill -0 "$server_pid" 2> /dev/null || break; sleep 0.1; done
+kill -0 "$server_pid" 2> /dev/null && fail "edwardsd outlived its campaign"
+grep -q 'job [0-9]*: stopped after tap' camp/.work/edwardsd.log ||
+  fail "edwardsd did not stop cleanly"
+
+# 4. A fresh clone: no work folder, only the committed files. Resumed to the end.
+cd "$work"
+git clone -q repo clone
+[ ! -e clone/camp/.work ] || fail "the clone has a work folder"
+campaign status clone/camp > status.txt || fail "status in the clone"
+grep -q 'not running' status.txt || fail "status: $(cat status.txt)"
+campaign run clone/camp --for 5m --export-every 1s ||
+  fail "resumed campaign exited $?"
+grep -q 'stopping: every point has ended' clone/camp/.work/campaign.log || fail "did not end"
+grep -Eq 'warning|error' clone/camp/.work/campaign.log && fail "warnings in the resumed run"
+grep -q 'imported as jobs/' clone/camp/.work/campaign.log || fail "the clone imported nothing"
+grep -q 'resumed from tap' clone/camp/.work/edwardsd.log || fail "the clone did not resume"
+for p in a b; do
+  f=clone/camp/points/$p
+  [ "$(job_field "$f/job.json" state)" = SUCCEEDED ] || fail "$p did not succeed"
+  cut -d, -f1-10 "$f/taps.csv" > "$p.csv"
+  cmp -s "$p.csv" "ref-$p.csv" ||
+    fail "$p: taps.csv differs from edwards run: $(diff "$p.csv" "ref-$p.csv" | head -5)"
+  # The runs cover all taps without a gap, each with its code version.
+  python3 - "$f/job.json" <<'PY' || fail "$p: runs do not cover the taps: $(cat "$f/job.json")"
+import json, sys
+j = json.load(open(sys.argv[1]))
+runs, expect = j["runs"], 1
+assert len(runs) >= 2, runs
+for r in runs:
+    assert r["first_tap"] == expect and r["code_version"], r
+    expect = r["last_tap"] + 1
+assert expect == j["taps_total"] + 1, expect
+PY
+done
+
+# Export -> import -> export gives the same folder; importing again adds nothing.
+e import --db rt.sqlite clone/camp/points/a > import.txt || fail "import"
+grep -q 'imported as jobs/1 SUCCEEDED, 160 taps' import.txt || fail "import: $(cat import.txt)"
+e import --db rt.sqlite clone/camp/points/a > import.txt || fail "import again"
+grep -q 'already imported as jobs/1' import.txt || fail "import again: $(cat import.txt)"
+[ "$(sqlite3 rt.sqlite 'select count(*) from jobs')" = 1 ] || fail "import is not idempotent"
+e export --db rt.sqlite --job 1 --dir rt-a > /dev/null || fail "export"
+diff -r clone/camp/points/a rt-a > /dev/null ||
+  fail "round trip differs: $(diff -r clone/camp/points/a rt-a | head)"
+
+# Damaged folders: refused naming the file, nothing written (not even a new database).
+cp -r rt-a bad
+python3 - bad/checkpoint.bin <<'PY'
+import sys
+b = bytearray(open(sys.argv[1], "rb").read())
+b[len(b) // 2] ^= 0x10
+open(sys.argv[1], "wb").write(b)
+PY
+expect_error 2 'bad/checkpoint.bin: ' e import --db new.sqlite bad
+[ ! -e new.sqlite ] || fail "a refused import created the database"
+expect_error 2 'bad/checkpoint.bin: ' e import --db rt.sqlite bad
+cp rt-a/checkpoint.bin bad/
+sed -i '7s/^6,0\./6,x0./' bad/taps.csv
+expect_error 2 'bad/taps.csv: line 7, column phi: not a number' e import --db new.sqlite bad
+[ ! -e new.sqlite ] || fail "a refused import created the database"
+[ "$(sqlite3 rt.sqlite 'select count(*) from jobs')" = 1 ] || fail "a refused import added a job"
+echo "campaign: ok"
