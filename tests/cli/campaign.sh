@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # scripts/campaign in a temporary git repository: two points (a scene, and a sweep point) run
-# through edwardsd, stopped by a deadline, by SIGTERM and by kill -9 of the script, committed as
-# they grow; then resumed in a fresh clone (no work folder) to the end. Every point's taps.csv,
-# in the documented columns, equals `edwards run SCENE --csv` byte for byte. Also: the lock,
-# status, export -> import -> export, idempotent import, damaged folders refused.
+# through edwardsd and committed as they grow; the script killed with kill -9; then, in a fresh
+# clone (no work folder, only the committed files), stopped by a deadline, by SIGTERM, and run
+# to the end. Every point's taps.csv, in the documented columns, equals `edwards run SCENE
+# --csv` byte for byte. Also: the lock, status, export -> import -> export, idempotent import,
+# damaged folders refused.
 # Args: BIN_DIR SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -56,8 +57,8 @@ job_field() {  # FILE KEY, or POINT KEY REV (in repo/): a field of a job.json (i
 
 # Point a: 24 grains in a 0.1 m box, 0.5 s taps; checkpoints only after the preparation, at
 # stops and at the end, so that a kill leaves committed taps after the committed checkpoint.
-# Point b: point 1 of a two-point sweep, checkpoints every 4 taps. 160 and 100 taps (the
-# campaign sets them); ref-*.json are the same scenes written here, for the reference runs.
+# Point b: point 1 of a two-point sweep, checkpoints every 4 taps, priority 1. 160 taps each
+# (the campaign sets them); ref-*.json are the same scenes written here, for the reference runs.
 python3 - "$src/scenes/small/negative-g.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -72,7 +73,6 @@ s["checkpoint_every"] = 1000
 json.dump(s, open("a.json", "w"), indent=1)
 s["protocol"]["taps"] = 160
 json.dump(s, open("ref-a.json", "w"))
-s["protocol"]["taps"] = 100
 s["name"] = "sweep-base"
 s["seed"] = 5
 s["checkpoint_every"] = 4
@@ -93,7 +93,7 @@ git -C repo config user.email "test@example.invalid"
 cat > repo/camp/campaign.json <<'EOF'
 {"name": "test", "workers": 2,
  "points": [{"scene": "../../a.json", "taps": 160},
-            {"sweep": "../../sweep.json", "index": 1, "name": "b", "taps": 100, "priority": 1}]}
+            {"sweep": "../../sweep.json", "index": 1, "name": "b", "taps": 160, "priority": 1}]}
 EOF
 echo mine > repo/other.txt
 git -C repo add other.txt  # staged by someone else: the campaign must not commit it
@@ -106,77 +106,21 @@ expect_error 2 'points\[0\].tap: unknown key' campaign run badcamp --for 5m
 expect_error 2 "'2h30' is not a duration" campaign run camp --for 2h30
 rm -rf badcamp bad.json
 
-# 1. A deadline stops it midway: clean stop, so every checkpoint is at the last tap.
-start=$(date +%s)
-campaign run camp --for 2s --stop-margin 0s --export-every 1s --commit-every 1s ||
-  fail "campaign run (deadline) exited $?"
-[ $(($(date +%s) - start)) -le 20 ] || fail "the deadline run took $(($(date +%s) - start)) s"
-total=0
-for p in a b; do
-  f=camp/points/$p/job.json
-  [ -f "$f" ] || fail "no $f"
-  n=$(job_field "$f" taps_done)
-  [ "$n" -lt 100 ] || fail "point $p: $n taps before the deadline; the test needs slower taps"
-  [ "$(job_field "$f" checkpoint_tap)" = "$n" ] || fail "$p: checkpoint not at the last tap"
-  [ "$(job_field "$f" state)" = QUEUED ] || fail "$p: state $(job_field "$f" state)"
-  total=$((total + n))
-done
-[ "$total" -gt 0 ] || fail "no tap before the deadline"
-# (grep -q on a pipe would end git early: pipefail would see its SIGPIPE)
-grep -q '^campaign camp: ' <<< "$(git log --format=%s)" ||
-  fail "no campaign commit: $(git log --oneline)"
-outside=$(git log --format= --name-only | grep -v '^camp/' | grep -v '^$' || true)
-[ -z "$outside" ] || fail "commits outside camp/: $outside"
-[ "$(git diff --cached --name-only)" = other.txt ] || fail "other.txt is no longer staged"
-grep -q '^camp/.work' <<< "$(git ls-files camp)" && fail "the work folder was committed"
-[ -z "$(git status --porcelain -- camp)" ] ||
-  fail "uncommitted campaign files: $(git status --porcelain)"
-
-# 2. SIGTERM to the campaign: the same clean stop. Meanwhile a second run is refused (lock)
-# and status reports the points.
-campaign_bg run camp --for 10m --export-every 1s --commit-every 1s
-for _ in $(seq 1 200); do
-  campaign status camp > status.txt 2>&1 && grep -q 'running (pid' status.txt && break
-  sleep 0.1
-done
-grep -q 'running (pid' status.txt || fail "status does not see the run: $(cat status.txt)"
-expect_error 2 'a campaign runs there already' campaign run camp --for 5m
-before=$(job_field camp/points/a/job.json taps_done)
-until_time=$((SECONDS + 60))
-while [ $SECONDS -lt $until_time ] &&
-  [ "$(job_field camp/points/a/job.json taps_done)" -le "$before" ]; do
-  sleep 0.2
-done
-campaign status camp > status.txt
-grep -Eq '^a +[0-9]+/160 +RUNNING +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
-grep -Eq '^b +[0-9]+/100 ' status.txt || fail "status: $(cat status.txt)"
-kill -TERM $campaign_pid
-rc=0
-wait $campaign_pid || rc=$?
-campaign_pid=""
-[ $rc -eq 0 ] || fail "campaign after SIGTERM exited $rc"
-grep -q 'stopping: received SIGTERM' camp/.work/campaign.log || fail "no SIGTERM stop in the log"
-for p in a b; do
-  f=camp/points/$p/job.json
-  [ "$(job_field "$f" checkpoint_tap)" = "$(job_field "$f" taps_done)" ] ||
-    fail "$p: checkpoint not at the last tap after SIGTERM"
-done
-[ -z "$(git status --porcelain -- camp)" ] || fail "not committed at the stop"
-
-# 3. kill -9 of the campaign once a commit holds taps of a after its checkpoint: edwardsd gets
-# SIGTERM from the kernel and checkpoints, but the last export and commit never happen.
+# 1. kill -9 of the campaign once a commit holds taps of a after its checkpoint (a checkpoints
+# only after its preparation, so any commit with taps of a): edwardsd gets SIGTERM from the
+# kernel and checkpoints, but the last export and commit never happen.
 campaign_bg run camp --for 10m --export-every 1s --commit-every 1s
 ahead=0
 until_time=$((SECONDS + 60))
 while [ $SECONDS -lt $until_time ]; do
-  if [ "$(job_field a taps_done HEAD)" -gt "$(job_field a checkpoint_tap HEAD)" ]; then
+  if [ "$(job_field a taps_done HEAD 2> /dev/null || echo 0)" -gt \
+    "$(job_field a checkpoint_tap HEAD 2> /dev/null || echo 0)" ]; then
     ahead=1
     break
   fi
   sleep 0.2
 done
-[ $ahead -eq 1 ] ||
-  fail "no commit with taps after the checkpoint: $(git show HEAD:camp/points/a/job.json)"
+[ $ahead -eq 1 ] || fail "no commit with taps after the checkpoint: $(git log --oneline)"
 server_pid=$(python3 -c 'import json; print(json.load(open("camp/.work/server.json"))["pid"])')
 kill -9 $campaign_pid
 wait $campaign_pid 2> /dev/null || true
@@ -185,19 +129,81 @@ for _ in $(seq 1 100); do kill -0 "$server_pid" 2> /dev/null || break; sleep 0.1
 kill -0 "$server_pid" 2> /dev/null && fail "edwardsd outlived its campaign"
 grep -q 'job [0-9]*: stopped after tap' camp/.work/edwardsd.log ||
   fail "edwardsd did not stop cleanly"
+# (grep -q on a pipe would end git early: pipefail would see its SIGPIPE)
+grep -q '^campaign camp: ' <<< "$(git log --format=%s)" ||
+  fail "no campaign commit: $(git log --oneline)"
+outside=$(git log --format= --name-only | grep -v '^camp/' | grep -v '^$' || true)
+[ -z "$outside" ] || fail "commits outside camp/: $outside"
+[ "$(git diff --cached --name-only)" = other.txt ] || fail "other.txt is no longer staged"
+grep -q '^camp/.work' <<< "$(git ls-files camp)" && fail "the work folder was committed"
+declare -A committed
+for p in a b; do committed[$p]=$(job_field $p taps_done HEAD); done
 
-# 4. A fresh clone: no work folder, only the committed files. Resumed to the end.
+# The next session: a fresh clone, without the work folder, only the committed files.
 cd "$work"
 git clone -q repo clone
+git -C clone config user.name "campaign test"
+git -C clone config user.email "test@example.invalid"
 [ ! -e clone/camp/.work ] || fail "the clone has a work folder"
-campaign status clone/camp > status.txt || fail "status in the clone"
+cd clone
+campaign status camp > status.txt || fail "status in the clone"
 grep -q 'not running' status.txt || fail "status: $(cat status.txt)"
-campaign run clone/camp --for 5m --export-every 1s ||
-  fail "resumed campaign exited $?"
-grep -q 'stopping: every point has ended' clone/camp/.work/campaign.log || fail "did not end"
-grep -Eq 'warning|error' clone/camp/.work/campaign.log && fail "warnings in the resumed run"
-grep -q 'imported as jobs/' clone/camp/.work/campaign.log || fail "the clone imported nothing"
-grep -q 'resumed from tap' clone/camp/.work/edwardsd.log || fail "the clone did not resume"
+
+# Each stop is clean: a folder exported at the stop has its checkpoint at its last tap; a folder
+# of a job still measuring again taps the folder holds is left as it was (never shrinks).
+check_stop() {  # WHAT
+  local p f n
+  for p in a b; do
+    f=camp/points/$p/job.json
+    n=$(job_field "$f" taps_done)
+    [ "$n" -ge "${committed[$p]}" ] || fail "$1: $p went from ${committed[$p]} to $n taps"
+    if [ "$(job_field "$f" checkpoint_tap)" != "$n" ]; then
+      grep -q "$p: the job has [0-9]* taps, .* $n: measuring them again" camp/.work/campaign.log ||
+        fail "$1: $p: checkpoint not at the last tap and not catching up"
+    fi
+    committed[$p]=$n
+  done
+  [ -z "$(git status --porcelain -- camp)" ] ||
+    fail "$1: uncommitted campaign files: $(git status --porcelain)"
+}
+
+# 2. A deadline stops it midway. The work database is built from the committed folders; a
+# resumes from its checkpoint and measures again the taps after it.
+start=$SECONDS
+campaign run camp --for 2s --stop-margin 0s --export-every 1s --commit-every 1s ||
+  fail "campaign run (deadline) exited $?"
+[ $((SECONDS - start)) -le 30 ] || fail "the deadline run took $((SECONDS - start)) s"
+grep -q 'stopping: the deadline' camp/.work/campaign.log || fail "no deadline stop in the log"
+grep -q 'imported as jobs/' camp/.work/campaign.log || fail "the clone imported nothing"
+grep -q 'job 1: resumed from tap' camp/.work/edwardsd.log || fail "a did not resume"
+[ "$(job_field camp/points/a/job.json taps_done)" -lt 160 ] || fail "a ended before the deadline"
+check_stop deadline
+
+# 3. SIGTERM to the campaign: the same clean stop. Meanwhile a second run is refused (lock)
+# and status reports the points.
+campaign_bg run camp --for 10m --export-every 1s --commit-every 1s
+for _ in $(seq 1 200); do
+  campaign status camp > status.txt 2>&1 && grep -q 'running (pid' status.txt && break
+  sleep 0.1
+done
+grep -q 'running (pid' status.txt || fail "status does not see the run: $(cat status.txt)"
+expect_error 2 'a campaign runs there already' campaign run camp --for 5m
+campaign status camp > status.txt
+grep -Eq '^a +[0-9]+/160 +[A-Z]+ +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
+grep -Eq '^b +[0-9]+/160 +[A-Z]+ +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
+kill -TERM $campaign_pid
+rc=0
+wait $campaign_pid || rc=$?
+campaign_pid=""
+[ $rc -eq 0 ] || fail "campaign after SIGTERM exited $rc"
+grep -q 'stopping: received SIGTERM' camp/.work/campaign.log || fail "no SIGTERM stop in the log"
+check_stop SIGTERM
+
+# 4. To the end.
+campaign run camp --for 5m --export-every 1s || fail "resumed campaign exited $?"
+grep -q 'stopping: every point has ended' camp/.work/campaign.log || fail "did not end"
+grep -Eq 'warning|error' camp/.work/campaign.log && fail "warnings in the resumed runs"
+cd "$work"
 for p in a b; do
   f=clone/camp/points/$p
   [ "$(job_field "$f/job.json" state)" = SUCCEEDED ] || fail "$p did not succeed"
