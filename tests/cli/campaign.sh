@@ -27,7 +27,7 @@ trap cleanup EXIT
 cd "$work"
 fail() {
   echo "FAIL: $*" >&2
-  for f in repo/camp/.work/campaign.log clone/camp/.work/campaign.log; do
+  for f in "$work"/repo/camp/.work/campaign.log "$work"/clone/camp/.work/campaign.log; do
     [ -f "$f" ] && { echo "--- $f" >&2; cat "$f" >&2; }
   done
   exit 1
@@ -57,8 +57,9 @@ job_field() {  # FILE KEY, or POINT KEY REV (in repo/): a field of a job.json (i
 
 # Point a: 24 grains in a 0.1 m box, 0.5 s taps; checkpoints only after the preparation, at
 # stops and at the end, so that a kill leaves committed taps after the committed checkpoint.
-# Point b: point 1 of a two-point sweep, checkpoints every 4 taps, priority 1. 120 taps each
-# (the campaign sets them); ref-*.json are the same scenes written here, for the reference runs.
+# Point b: point 1 of a two-point sweep, checkpoints every 4 taps, priority 1. 200 and 120 taps
+# (the campaign sets them; a has the more, so that it is still running in step 3); ref-*.json
+# are the same scenes written here, for the reference runs.
 python3 - "$src/scenes/small/negative-g.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -71,8 +72,9 @@ s["protocol"].update({"taps": 30, "period": 0.5, "pulse_accel": 15, "settle": "f
                       "preparation_time": 1.0})
 s["checkpoint_every"] = 1000
 json.dump(s, open("a.json", "w"), indent=1)
-s["protocol"]["taps"] = 120
+s["protocol"]["taps"] = 200
 json.dump(s, open("ref-a.json", "w"))
+s["protocol"]["taps"] = 120
 s["name"] = "sweep-base"
 s["seed"] = 5
 s["checkpoint_every"] = 4
@@ -92,7 +94,7 @@ git -C repo config user.name "campaign test"
 git -C repo config user.email "test@example.invalid"
 cat > repo/camp/campaign.json <<'EOF'
 {"name": "test", "workers": 2,
- "points": [{"scene": "../../a.json", "taps": 120},
+ "points": [{"scene": "../../a.json", "taps": 200},
             {"sweep": "../../sweep.json", "index": 1, "name": "b", "taps": 120, "priority": 1}]}
 EOF
 echo mine > repo/other.txt
@@ -176,7 +178,7 @@ campaign run camp --for 2s --stop-margin 0s --export-every 1s --commit-every 1s 
 grep -q 'stopping: the deadline' camp/.work/campaign.log || fail "no deadline stop in the log"
 grep -q 'imported as jobs/' camp/.work/campaign.log || fail "the clone imported nothing"
 grep -q 'job 1: resumed from tap' camp/.work/edwardsd.log || fail "a did not resume"
-[ "$(job_field camp/points/a/job.json taps_done)" -lt 120 ] || fail "a ended before the deadline"
+[ "$(job_field camp/points/a/job.json taps_done)" -lt 200 ] || fail "a ended before the deadline"
 check_stop deadline
 
 # 3. SIGTERM to the campaign: the same clean stop. Meanwhile a second run is refused (lock)
@@ -187,10 +189,9 @@ for _ in $(seq 1 200); do
   sleep 0.1
 done
 grep -q 'running (pid' status.txt || fail "status does not see the run: $(cat status.txt)"
-expect_error 2 'a campaign runs there already' campaign run camp --for 5m
-campaign status camp > status.txt
-grep -Eq '^a +[0-9]+/120 +[A-Z]+ +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
+grep -Eq '^a +[0-9]+/200 +[A-Z]+ +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
 grep -Eq '^b +[0-9]+/120 +[A-Z]+ +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
+expect_error 2 'a campaign runs there already' campaign run camp --for 5m
 kill -TERM $campaign_pid
 rc=0
 wait $campaign_pid || rc=$?
@@ -225,7 +226,7 @@ done
 
 # Export -> import -> export gives the same folder; importing again adds nothing.
 e import --db rt.sqlite clone/camp/points/a > import.txt || fail "import"
-grep -q 'imported as jobs/1 SUCCEEDED, 120 taps' import.txt || fail "import: $(cat import.txt)"
+grep -q 'imported as jobs/1 SUCCEEDED, 200 taps' import.txt || fail "import: $(cat import.txt)"
 e import --db rt.sqlite clone/camp/points/a > import.txt || fail "import again"
 grep -q 'already imported as jobs/1' import.txt || fail "import again: $(cat import.txt)"
 [ "$(sqlite3 rt.sqlite 'select count(*) from jobs')" = 1 ] || fail "import is not idempotent"
