@@ -180,6 +180,26 @@ TEST_F(JobFolderTest, EdwardsdResumesAnImportedJobIntoTheUninterruptedSeries) {
   EXPECT_NE(stored.runs[1].stopped_ms, 0);
 }
 
+TEST_F(JobFolderTest, ImportAndExportWorkWhileEdwardsdServesTheDatabase) {
+  export_job_folder(store_, id_, folder("one").string());
+  const std::string db = dir_.file("served.sqlite");
+  test_support::ServerProcess server(db, dir_.file("server.log"), {"--workers", "1"});
+  Store other(db);
+  const ImportResult r = import_job_folder(other, folder("one").string());
+  ASSERT_TRUE(r.imported);
+  const auto jobs = v1::Jobs::NewStub(server.channel());
+  grpc::ClientContext context;
+  v1::GetJobRequest request;
+  request.set_name("jobs/" + std::to_string(r.job.id));
+  v1::Job job;
+  ASSERT_TRUE(jobs->GetJob(&context, request, &job).ok());
+  EXPECT_EQ(job.state(), v1::Job::QUEUED);  // run from its checkpoint at edwardsd's next start
+  EXPECT_EQ(job.taps_done(), 4);
+  export_job_folder(other, r.job.id, folder("two").string());
+  EXPECT_EQ(read(folder("one") / "taps.csv"), read(folder("two") / "taps.csv"));
+  EXPECT_EQ(server.terminate(), 0);
+}
+
 TEST_F(JobFolderTest, DamagedFoldersAreRefusedNamingFileAndFieldWithNothingStored) {
   const fs::path good = folder("good");
   export_job_folder(store_, id_, good.string());
