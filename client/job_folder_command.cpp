@@ -17,15 +17,18 @@ namespace edwards::cli {
 namespace {
 
 // Export never creates a database (a mistyped --db would otherwise become an empty one).
-std::optional<server::Store> open_existing(const std::string& db) {
+// Sets `code` for a failure: 2 no such file, 1 a file that cannot be opened as a store.
+std::optional<server::Store> open_existing(const std::string& db, int& code) {
   if (!std::filesystem::exists(db)) {
     std::fprintf(stderr, "edwards: --db %s: no such file\n", db.c_str());
+    code = 2;
     return std::nullopt;
   }
   try {
     return std::optional<server::Store>(std::in_place, db);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "edwards: --db %s: %s\n", db.c_str(), e.what());
+    code = 1;
     return std::nullopt;
   }
 }
@@ -52,8 +55,13 @@ struct ExportArgs {
 };
 
 int export_jobs(const ExportArgs& a) {
-  std::optional<server::Store> store = open_existing(a.db);
-  if (!store) return 1;
+  if (!a.job && a.label.empty()) {
+    std::fprintf(stderr, "edwards: export: give --job ID or --label KEY[=VALUE]\n");
+    return 2;
+  }
+  int code = 0;
+  std::optional<server::Store> store = open_existing(a.db, code);
+  if (!store) return code;
   std::vector<std::pair<std::int64_t, std::string>> targets;  // (job, folder)
   if (a.job) {
     targets.emplace_back(*a.job, a.dir);
@@ -140,12 +148,15 @@ int import_jobs(const ImportArgs& a) {
   std::size_t imported = 0;
   for (const auto& [dir, job] : jobs) {
     try {
-      const auto [record, inserted] = store->import_job(job);
+      const server::ImportResult r = server::store_job_folder(*store, job, dir);
       std::printf("%s: %s jobs/%lld %s, %d taps\n", dir.c_str(),
-                  inserted ? "imported as" : "already imported as",
-                  static_cast<long long>(record.id), std::string(to_string(record.state)).c_str(),
-                  record.taps_done);
+                  r.imported ? "imported as" : "already imported as",
+                  static_cast<long long>(r.job.id), std::string(to_string(r.job.state)).c_str(),
+                  r.job.taps_done);
       ++imported;
+    } catch (const server::JobFolderError& e) {
+      std::fprintf(stderr, "edwards: import: %s\n", e.what());
+      code = code == 0 ? 2 : code;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "edwards: import: %s: %s\n", dir.c_str(), e.what());
       code = 1;
@@ -174,12 +185,7 @@ void add_job_folder_commands(CLI::App& app) {
   job->excludes(label);
   ex->add_option("--dir", e->dir, "folder (created; replaced whole if it holds this job)")
       ->required();
-  ex->callback([e, job, label] {
-    if (job->count() == 0 && label->count() == 0) {
-      throw CLI::RequiredError("--job or --label");
-    }
-    throw CLI::RuntimeError(export_jobs(*e));
-  });
+  ex->callback([e] { throw CLI::RuntimeError(export_jobs(*e)); });
 
   auto i = std::make_shared<ImportArgs>();
   CLI::App* im = app.add_subcommand(

@@ -473,9 +473,18 @@ ImportedJob read_job_folder(const std::string& dir) {
   return f.job;
 }
 
-ImportResult import_job_folder(Store& store, const std::string& dir) {
-  const auto [record, inserted] = store.import_job(read_job_folder(dir));
+ImportResult store_job_folder(Store& store, const ImportedJob& job, const std::string& dir) {
+  const auto [record, inserted] = store.import_job(job);
+  if (!inserted && record.scene_json != job.job.scene_json) {
+    throw JobFolderError(file_in(dir, kJob) + ": request_id: '" + job.job.request_id +
+                         "' is already jobs/" + std::to_string(record.id) +
+                         ", a job of another scene");
+  }
   return {record, inserted};
+}
+
+ImportResult import_job_folder(Store& store, const std::string& dir) {
+  return store_job_folder(store, read_job_folder(dir), dir);
 }
 
 }  // namespace edwards::server

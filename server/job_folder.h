@@ -54,8 +54,12 @@ struct ImportResult {
 // (re)starts on the store. Throws JobFolderError naming the file and field.
 ImportedJob read_job_folder(const std::string& dir);
 
-// Stores read_job_folder(dir) with its taps, summary, checkpoint and runs in one transaction.
-// Throws JobFolderError (the store is then unchanged).
+// Stores `job` (read_job_folder(dir)) with its taps, summary, checkpoint and runs in one
+// transaction. A job of that request_id already stored is left as it is, unless it has
+// another scene: then JobFolderError (two jobs under one identity), the store unchanged.
+ImportResult store_job_folder(Store& store, const ImportedJob& job, const std::string& dir);
+
+// store_job_folder(store, read_job_folder(dir), dir).
 ImportResult import_job_folder(Store& store, const std::string& dir);
 
 }  // namespace edwards::server

@@ -151,6 +151,18 @@ TEST_F(JobFolderTest, AJobWithoutRequestIdGetsOneFromItsIdentity) {
   EXPECT_FALSE(import_job_folder(other, folder("plain").string()).imported);
 }
 
+TEST_F(JobFolderTest, ARequestIdTakenByAJobOfAnotherSceneIsRefused) {
+  export_job_folder(store_, id_, folder("one").string());
+  Store other(dir_.file("b.sqlite"));
+  other.insert_job(NewJob{"x", "{}", "campaign/t/small", 0, {}, 1, "v", 1});
+  const std::string e = error_of([&] { import_job_folder(other, folder("one").string()); });
+  EXPECT_NE(e.find("one/job.json: request_id: 'campaign/t/small' is already jobs/1, a job of "
+                   "another scene"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(job_count(other), 1);
+}
+
 TEST_F(JobFolderTest, EdwardsdResumesAnImportedJobIntoTheUninterruptedSeries) {
   export_job_folder(store_, id_, folder("one").string());
   const std::string db = dir_.file("c.sqlite");
