@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   edwards::cli::add_task_command(app);
   edwards::cli::add_emit_command(app);
   edwards::cli::add_merge_command(app);
+  edwards::cli::add_job_folder_commands(app);
+  edwards::cli::add_expand_command(app);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }
