@@ -59,8 +59,11 @@ def main():
             plan.append({"scene": f"scenes/{tag}.json", "intensity": name,
                          "integrator": integrator, "time_step": dt,
                          "priority": PRIORITY[(integrator, dt)]})
-    with open("data/timestep-study/plan.json", "w") as f:
-        json.dump(plan, f, indent=2)
+    # The campaign file (docs/campaign.md): scripts/campaign run data/timestep-study ...
+    campaign = {"name": "timestep-study", "workers": 1,
+                "points": [{"scene": p["scene"], "priority": p["priority"]} for p in plan]}
+    with open("data/timestep-study/campaign.json", "w") as f:
+        json.dump(campaign, f, indent=2)
         f.write("\n")
 
 

@@ -1,25 +1,22 @@
 #!/usr/bin/env python3
 """The tap-statistics-against-time-step study (docs/convergence.md, "Tap statistics against
-time step").
+time step"): the report over the campaign data/timestep-study (docs/campaign.md).
 
-  scripts/timestep_study.py export DB.sqlite   # the server's jobs -> data/timestep-study/points/
+  scripts/campaign run data/timestep-study --for 2h      # runs or resumes the study
   scripts/timestep_study.py report [--edwards build/bin/edwards] [--markdown]
 
-`export` writes, for every job of the study (label study=timestep), its taps as
-points/NAME.csv (the documented TAPS.csv columns, then time, steps, relaxation_time) and one
-row of points/jobs.csv (state, taps, code version, running time). `report` analyses those
-CSVs with `edwards analyze` (the first 10 taps discarded) and prints, per intensity and
-setting, φ̄ and σ_φ with 95 % intervals and their differences to the reference setting (gear6
-at 5e-6 s, or gear6 at 1e-5 s while that is missing) in units of the combined standard error,
-β_rel between the protocol's two intensities, the fraction of taps not at rest, the mean
-relaxation time and the steps per tap.
+`report` analyses each point's points/NAME/taps.csv with `edwards analyze` (the first 10 taps
+discarded, points with fewer than 60 taps left out) and prints, per intensity and setting, φ̄
+and σ_φ with 95 % intervals and their differences to the reference setting (gear6 at 5e-6 s,
+or gear6 at 1e-5 s while that is missing, or the first available) in units of the combined
+standard error, β_rel between the protocol's two intensities, the fraction of taps not at
+rest, the mean relaxation time and the steps per tap.
 """
 import argparse
 import csv
 import json
 import math
 import os
-import sqlite3
 import subprocess
 import sys
 
@@ -28,48 +25,18 @@ ROOT = os.path.dirname(HERE)
 STUDY = os.path.join(ROOT, "data", "timestep-study")
 POINTS = os.path.join(STUDY, "points")
 DISCARD = 10
-COLUMNS = ["tap", "phi", "phi_left", "phi_right", "kinetic_energy", "at_rest",
-           "sxx", "sxy", "syx", "syy", "time", "steps", "relaxation_time"]
 SETTINGS = [("gear6", 5e-6), ("gear6", 1e-5), ("verlet", 5e-5), ("verlet", 2.5e-5),
             ("verlet", 1e-5)]
 PROTOCOLS = {"negative g": ("negative-g-a10", "negative-g-a20"),
              "rotating g": ("rotating-g-f0p5", "rotating-g-f1p5")}
 
 
-def number(x):
-    return "" if x is None else repr(x) if isinstance(x, float) else str(x)
-
-
-def export(db):
-    os.makedirs(POINTS, exist_ok=True)
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
-    jobs = con.execute("select id, scene_json, state, taps_done, taps_total, code_version, "
-                       "started_ms, finished_ms from jobs where labels like '%timestep%' "
-                       "order by id").fetchall()
-    rows = []
-    for jid, scene_json, state, done, total, version, started, finished in jobs:
-        name = json.loads(scene_json)["name"]
-        taps = con.execute("select " + ", ".join(COLUMNS) + " from taps where job_id = ? "
-                           "order by tap", (jid,)).fetchall()
-        if not taps:
-            continue
-        tmp = os.path.join(POINTS, name + ".csv.tmp")
-        with open(tmp, "w", newline="") as f:
-            f.write(",".join(COLUMNS) + "\n")
-            for t in taps:
-                f.write(",".join(number(v) for v in t) + "\n")
-        os.replace(tmp, os.path.join(POINTS, name + ".csv"))
-        rows.append([name, state, done, total, version, started or "", finished or ""])
-    with open(os.path.join(POINTS, "jobs.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["name", "state", "taps_done", "taps_total", "code_version", "started_ms",
-                    "finished_ms"])
-        w.writerows(rows)
-    print(f"exported {len(rows)} jobs to {os.path.relpath(POINTS, ROOT)}")
+def taps_path(name):
+    return os.path.join(POINTS, name, "taps.csv")
 
 
 def read_taps(name):
-    with open(os.path.join(POINTS, name + ".csv")) as f:
+    with open(taps_path(name)) as f:
         return list(csv.DictReader(f))
 
 
@@ -77,7 +44,7 @@ def analyze(edwards, series, reference, test_area):
     args = [edwards, "analyze", "--reference", reference, "--test-area", repr(test_area),
             "--discard", str(DISCARD), "--json"]
     for n in series:
-        args += ["--series", f"{n}={os.path.join(POINTS, n + '.csv')}"]
+        args += ["--series", f"{n}={taps_path(n)}"]
     out = subprocess.run(args, capture_output=True, text=True)
     if out.returncode != 0:
         raise RuntimeError(out.stderr.strip())
@@ -89,7 +56,7 @@ def se(ci):
 
 
 def report(edwards, markdown):
-    available = {f[:-4] for f in os.listdir(POINTS) if f.endswith(".csv") and f != "jobs.csv"}
+    available = {f for f in os.listdir(POINTS) if os.path.exists(taps_path(f))}
     out = []
     for protocol, intensities in PROTOCOLS.items():
         beta = {}
@@ -161,16 +128,11 @@ def report(edwards, markdown):
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = p.add_subparsers(dest="command", required=True)
-    e = sub.add_parser("export")
-    e.add_argument("db")
     r = sub.add_parser("report")
     r.add_argument("--edwards", default=os.path.join(ROOT, "build", "bin", "edwards"))
     r.add_argument("--markdown", action="store_true")
     a = p.parse_args()
-    if a.command == "export":
-        export(a.db)
-    else:
-        report(a.edwards, a.markdown)
+    report(a.edwards, a.markdown)
 
 
 if __name__ == "__main__":
