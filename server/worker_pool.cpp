@@ -11,23 +11,10 @@
 #include "engine/experiment/tapping.h"
 #include "engine/version.h"
 #include "server/log.h"
+#include "server/store_sink.h"
 
 namespace edwards::server {
 namespace {
-
-// Commits each tap and checkpoint of one job to the store as the engine reports it.
-class StoreSink : public TapSink {
- public:
-  StoreSink(Store& store, std::int64_t id) : store_(store), id_(id) {}
-  void on_tap(const TapRecord& tap) override { store_.append_tap(id_, tap); }
-  void on_checkpoint(std::int32_t tap, const std::string& blob) override {
-    store_.save_checkpoint(id_, tap, blob);
-  }
-
- private:
-  Store& store_;
-  std::int64_t id_;
-};
 
 std::string job_label(std::int64_t id) { return "job " + std::to_string(id); }
 

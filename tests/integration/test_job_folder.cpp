@@ -17,6 +17,7 @@
 #include "engine/experiment/tapping.h"
 #include "server/job_folder.h"
 #include "server/store.h"
+#include "server/store_sink.h"
 #include "server_process.h"
 #include "tests/unit/temp_dir.h"
 
@@ -50,20 +51,6 @@ std::string error_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
-// Commits taps and checkpoints to the store as the server's workers do.
-class Sink : public TapSink {
- public:
-  Sink(Store& store, std::int64_t id) : store_(store), id_(id) {}
-  void on_tap(const TapRecord& tap) override { store_.append_tap(id_, tap); }
-  void on_checkpoint(std::int32_t tap, const std::string& blob) override {
-    store_.save_checkpoint(id_, tap, blob);
-  }
-
- private:
-  Store& store_;
-  std::int64_t id_;
-};
-
 // A job of the small scene run here until `stop_after` taps, then stopped (checkpointed) and
 // queued as a worker leaves it; its run recorded under the version "test-1".
 std::int64_t partly_run_job(Store& store, const std::string& scene_json, int stop_after,
@@ -75,7 +62,7 @@ std::int64_t partly_run_job(Store& store, const std::string& scene_json, int sto
   TappingRun run(scene, world);
   store.start_run(id, 1, "test-1");
   store.mark_running(id);
-  Sink sink(store, id);
+  StoreSink sink(store, id);
   std::atomic<bool> stop{false};
   TappingOptions options;
   options.sinks.push_back(&sink);
