@@ -382,9 +382,17 @@ Vec2 gravity_from(const Object& scene) {
 // Keys each protocol kind takes; a key of another kind is reported as such, not as unknown.
 // Namespace-scope lists, since a returned braced list would not outlive the return.
 const Names kNoneKeys = {"kind", "duration"};
-const Names kNegativeGKeys = {
-    "kind",        "pulse_accel", "pulse_duration",     "period",          "taps", "settle",
-    "rest_window", "rest_speed",  "rest_phi_tolerance", "preparation_time"};
+const Names kNegativeGKeys = {"kind",
+                              "pulse_accel",
+                              "pulse_duration",
+                              "period",
+                              "taps",
+                              "settle",
+                              "rest_window",
+                              "rest_speed",
+                              "rest_phi_tolerance",
+                              "preparation_time",
+                              "max_relaxation"};
 const Names kRotatingGKeys = {"kind",
                               "omega",
                               "frequency",
@@ -394,7 +402,8 @@ const Names kRotatingGKeys = {"kind",
                               "rest_window",
                               "rest_speed",
                               "rest_phi_tolerance",
-                              "preparation_time"};
+                              "preparation_time",
+                              "max_relaxation"};
 
 Names protocol_keys(ProtocolKind kind) {
   switch (kind) {
@@ -421,7 +430,8 @@ const Names kAllProtocolKeys = {"kind",
                                 "rest_window",
                                 "rest_speed",
                                 "rest_phi_tolerance",
-                                "preparation_time"};
+                                "preparation_time",
+                                "max_relaxation"};
 
 ProtocolKind protocol_kind_from(const Object& protocol) {
   const std::size_t i =
@@ -509,6 +519,13 @@ ProtocolSpec protocol_from(const Object& scene) {
       protocol.number("rest_phi_tolerance", Range::kPositive, spec.rest_phi_tolerance);
   spec.preparation_time =
       protocol.number("preparation_time", Range::kPositive, spec.preparation_time);
+  if (protocol.has("max_relaxation")) {
+    if (spec.settle != SettleMode::kAdaptive) {
+      throw SceneError(protocol.path("max_relaxation"),
+                       "only with settle \"adaptive\" (a fixed relaxation lasts the period)");
+    }
+    spec.max_relaxation = protocol.number("max_relaxation", Range::kPositive, 0.0);
+  }
   return spec;
 }
 

@@ -95,6 +95,10 @@ struct ProtocolSpec {
   double rest_speed = 5e-3;  // m/s
   // Longest pouring-and-settling before the first tap (it ends earlier at rest).
   double preparation_time = 10.0;  // s
+  // settle "adaptive" only: the longest relaxation of a tap, s. Absent: the period less the
+  // excitation (the paper's fixed tap length). Longer lets a pile that needs more than the
+  // paper's 3 s come to rest before it is measured.
+  std::optional<double> max_relaxation;
 };
 
 struct TestVolume {

@@ -19,7 +19,10 @@ std::int64_t steps_in(double seconds, double dt) {
 }  // namespace
 
 TappingRun::TappingRun(const Scene& scene, World& world)
-    : scene_(scene), world_(world), random_(scene.seed), square_(test_volume_of(scene)),
+    : scene_(scene),
+      world_(world),
+      random_(scene.seed),
+      square_(test_volume_of(scene)),
       last_check_phi_(kNoPhi) {
   if (scene.protocol.kind == ProtocolKind::kNone) {
     throw SceneError("protocol.kind", "a tapping run needs negative_g or rotating_g");
@@ -35,6 +38,9 @@ TappingRun::TappingRun(const Scene& scene, World& world)
   const std::int64_t relaxation = std::max<std::int64_t>(1, period_steps_ - excitation_steps_);
   window_steps_ = std::min(steps_in(scene.protocol.rest_window, dt), relaxation);
   preparation_steps_ = steps_in(scene.protocol.preparation_time, dt);
+  end_steps_ = scene.protocol.max_relaxation
+                   ? excitation_steps_ + steps_in(*scene.protocol.max_relaxation, dt)
+                   : period_steps_;
 }
 
 double TappingRun::phi_now() const { return measure_volume_fraction(world_, square_).phi; }
@@ -115,7 +121,7 @@ void TappingRun::tap_step(const TappingOptions& options) {
   if (phase_step_ <= excitation_steps_) return;
   ++relaxation_steps_;
   const std::int64_t relaxed = phase_step_ - excitation_steps_;
-  const bool at_end = phase_step_ >= period_steps_;
+  const bool at_end = phase_step_ >= end_steps_;
   bool measure_now = at_end;
   if (adaptive && !at_end && relaxed % window_steps_ == 0) {
     const double phi = phi_now();

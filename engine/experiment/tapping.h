@@ -14,8 +14,8 @@
 namespace edwards {
 
 struct TappingOptions {
-  std::vector<TapSink*> sinks;  // every tap and checkpoint goes to each
-  int checkpoint_every = 10;    // taps
+  std::vector<TapSink*> sinks;              // every tap and checkpoint goes to each
+  int checkpoint_every = 10;                // taps
   const std::atomic<bool>* stop = nullptr;  // set from a signal: checkpoint and return
   // Set to end the run at the next tap boundary (a cancelled job keeps its taps).
   const std::atomic<bool>* cancel = nullptr;
@@ -68,6 +68,7 @@ class TappingRun {
   double total_mass_ = 0.0;
   std::int64_t excitation_steps_ = 0;
   std::int64_t period_steps_ = 0;
+  std::int64_t end_steps_ = 0;  // a tap ends here at the latest: the period, or max_relaxation
   std::int64_t window_steps_ = 0;
   std::int64_t preparation_steps_ = 0;
 

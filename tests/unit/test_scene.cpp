@@ -137,6 +137,16 @@ TEST(Scene, ExampleParsesToItsValues) {
   EXPECT_EQ(total_grain_count(s), 544 + 640);
 }
 
+TEST(Scene, MaxRelaxationOnlyWithAdaptiveSettlingAndPositive) {
+  const json fixed = edited(rotating_scene(), "/protocol/max_relaxation", 6.0);
+  EXPECT_EQ(error_field(fixed), "protocol.max_relaxation");
+  const json adaptive = edited(fixed, "/protocol/settle", "adaptive");
+  EXPECT_EQ(parse_scene(adaptive).protocol.max_relaxation, 6.0);
+  EXPECT_EQ(error_field(edited(adaptive, "/protocol/max_relaxation", -1.0)),
+            "protocol.max_relaxation");
+  EXPECT_FALSE(parse_scene(rotating_scene()).protocol.max_relaxation.has_value());
+}
+
 TEST(Scene, DefaultsFillAbsentKeys) {
   const Scene s = parse_scene(minimal_scene());
   EXPECT_EQ(s.name, "scene");
@@ -306,7 +316,7 @@ TEST(Scene, UnknownKeysAreNamedByPath) {
   EXPECT_EQ(error_message(edited(example, "/protocol/pulse_acel", 1)),
             "protocol.pulse_acel: unknown key; expected one of: kind, pulse_accel, "
             "pulse_duration, period, taps, settle, rest_window, rest_speed, rest_phi_tolerance, "
-            "preparation_time");
+            "preparation_time, max_relaxation");
   EXPECT_EQ(error_message(edited(example, "/box/depth", 1)),
             "box.depth: unknown key; expected one of: width, height, wall_height, "
             "wall_thickness");

@@ -250,6 +250,39 @@ TEST(Tapping, AdaptiveSettlingNeverMeasuresAMovingPile) {
   EXPECT_LE(run.relaxation_steps(), 5u * 19000u);
 }
 
+TEST(Tapping, MaxRelaxationLetsAdaptiveTapsRunPastThePeriodUntilRest) {
+  // A period far too short to come to rest: every tap ends at its 0.25 s limit, some moving.
+  Scene scene = small_tapping(SettleMode::kAdaptive);
+  scene.protocol.period = 0.3;
+  scene.protocol.taps = 3;
+  CollectingSink cut;
+  run_all(scene, cut, 10);
+  ASSERT_EQ(cut.taps.size(), 3u);
+  bool any_moving = false;
+  for (const TapRecord& t : cut.taps) {
+    EXPECT_NEAR(t.relaxation_time, 0.25, 1e-9);
+    any_moving |= !t.at_rest;
+  }
+  EXPECT_TRUE(any_moving);
+  // With max_relaxation the same taps go on until the rest check holds (or the limit).
+  scene.protocol.max_relaxation = 4.0;
+  CollectingSink rested;
+  run_all(scene, rested, 10);
+  ASSERT_EQ(rested.taps.size(), 3u);
+  int at_rest = 0;
+  for (const TapRecord& t : rested.taps) {
+    std::printf("max_relaxation 4 s: tap %d relaxed %.2f s, at rest %d\n", t.tap, t.relaxation_time,
+                t.at_rest ? 1 : 0);
+    EXPECT_GT(t.relaxation_time, 0.25) << "tap " << t.tap;
+    EXPECT_LE(t.relaxation_time, 4.0 + 1e-9) << "tap " << t.tap;
+    if (t.relaxation_time < 4.0 - 1e-9) {
+      EXPECT_TRUE(t.at_rest) << "tap " << t.tap;
+    }
+    at_rest += t.at_rest ? 1 : 0;
+  }
+  EXPECT_GE(at_rest, 2);
+}
+
 TEST(Checkpoint, EncodingRoundTripsAndRejectsDamage) {
   Checkpoint c;
   c.world.state.resize(6);
