@@ -136,7 +136,12 @@ grep -q '^campaign camp: ' <<< "$(git log --format=%s)" ||
   fail "no campaign commit: $(git log --oneline)"
 outside=$(git log --format= --name-only | grep -v '^camp/' | grep -v '^$' || true)
 [ -z "$outside" ] || fail "commits outside camp/: $outside"
-[ "$(git diff --cached --name-only)" = other.txt ] || fail "other.txt is no longer staged"
+# other.txt stays staged; the campaign's own files may be staged too when the kill fell between
+# its `git add` and its `git commit` (the next run commits them).
+staged=$(git diff --cached --name-only)
+grep -qx other.txt <<< "$staged" || fail "other.txt is no longer staged"
+[ -z "$(grep -v -x other.txt <<< "$staged" | grep -v '^camp/' || true)" ] ||
+  fail "staged outside camp/: $staged"
 grep -q '^camp/.work' <<< "$(git ls-files camp)" && fail "the work folder was committed"
 declare -A committed
 for p in a b; do committed[$p]=$(job_field $p taps_done HEAD); done
