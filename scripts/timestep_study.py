@@ -14,6 +14,7 @@ rest, the mean relaxation time and the steps per tap.
 """
 import argparse
 import csv
+import functools
 import json
 import math
 import os
@@ -35,9 +36,11 @@ def taps_path(name):
     return os.path.join(POINTS, name, "taps.csv")
 
 
+@functools.lru_cache(maxsize=None)
 def read_taps(name):
+    """A point's taps, read once per report."""
     with open(taps_path(name)) as f:
-        return list(csv.DictReader(f))
+        return tuple(csv.DictReader(f))
 
 
 def analyze(edwards, series, reference, test_area):

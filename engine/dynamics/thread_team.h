@@ -26,12 +26,6 @@ class ThreadTeam {
   // have finished. The task must not throw.
   void run(const std::function<void(int)>& task);
 
-  // Tickets for dynamic work sharing inside a task: 0, 1, 2, ... across all members until the
-  // next reset. Which member takes which ticket varies; a task may use them only where that
-  // cannot change results (each ticket's work written to its own place).
-  void reset_tickets() { ticket_.store(0, std::memory_order_relaxed); }
-  std::size_t next_ticket() { return ticket_.fetch_add(1, std::memory_order_relaxed); }
-
  private:
   void work(int member);
 
@@ -40,19 +34,12 @@ class ThreadTeam {
   std::atomic<std::uint32_t> generation_{0};
   std::atomic<int> pending_{0};
   std::atomic<bool> quit_{false};
-  std::atomic<std::size_t> ticket_{0};
 };
 
-// The half-open range [begin, end) of `count` items that member `m` of `members` owns: equal
-// contiguous shares, the same for every run.
+// A half-open range [begin, end) of indices.
 struct IndexRange {
   std::size_t begin = 0;
   std::size_t end = 0;
 };
-inline IndexRange share(std::size_t count, int m, int members) {
-  const std::size_t k = static_cast<std::size_t>(members);
-  const std::size_t i = static_cast<std::size_t>(m);
-  return {count * i / k, count * (i + 1) / k};
-}
 
 }  // namespace edwards

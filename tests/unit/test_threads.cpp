@@ -32,26 +32,6 @@ TEST(ThreadTeam, EveryMemberRunsEachTaskOnceAndTheCallerWaitsForAll) {
   EXPECT_THROW(ThreadTeam(0), std::invalid_argument);
 }
 
-TEST(ThreadTeam, TicketsAndSharesCoverEveryItemOnce) {
-  ThreadTeam team(3);
-  constexpr std::size_t kItems = 1000;
-  std::vector<int> seen(kItems, 0);
-  team.reset_tickets();
-  team.run([&](int) {
-    for (std::size_t t = team.next_ticket(); t < kItems; t = team.next_ticket()) ++seen[t];
-  });
-  for (int s : seen) EXPECT_EQ(s, 1);
-  for (std::size_t count : {0UL, 1UL, 7UL, 1184UL}) {
-    std::size_t next = 0;
-    for (int m = 0; m < 4; ++m) {
-      const IndexRange r = share(count, m, 4);
-      EXPECT_EQ(r.begin, next);
-      next = r.end;
-    }
-    EXPECT_EQ(next, count);
-  }
-}
-
 // 2 x `half` grains; the tapping tests use few, so that a two-thread team on a loaded
 // machine still finishes quickly.
 Scene pile_scene(int threads, int half = 20) {
