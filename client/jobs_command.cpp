@@ -1,5 +1,5 @@
 // `edwards submit | status | watch | list | cancel | taps`: jobs on edwardsd
-// (shared/interfaces.md, "Server").
+// (server/README.md).
 #include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 

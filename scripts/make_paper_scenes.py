@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the paper's scenes (Becker & Kassner 2015) into scenes/paper and scenes/small.
 
-Decisions (docs/physics.md, shared/paper-notes.md): default box width 480 mm (the literal
+Decisions (docs/physics.md): default box width 480 mm (the literal
 280 mm cannot hold the 400 mm test square; a 280 mm negative-g variant is written too, with the
 default test square, which keeps two large diameters from every wall); pulse as an acceleration
 in m/s^2, swept 6..28; rotation frequency f swept 0.5..2 Hz, rest 3 s; gear6 at dt = 1e-5 s

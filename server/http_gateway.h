@@ -28,7 +28,7 @@ struct HttpExchange {
   std::string body;
 };
 
-// The HTTP JSON API of shared/interfaces.md, translated to the gRPC services through an
+// The HTTP JSON API of server/README.md, translated to the gRPC services through an
 // in-process channel (as grpc-gateway does): one implementation of every rule, status and
 // token check. Messages are printed in protobuf's JSON mapping with the field names kept
 // (snake_case) and every primitive field printed; errors are

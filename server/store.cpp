@@ -125,7 +125,7 @@ std::int64_t pragma_int(sqlite::Database& db, const char* pragma) {
   return s.step() ? s.column_int64(0) : 0;
 }
 
-// The seed a scene JSON asks for: its "seed", else the default 1 (shared/interfaces.md).
+// The seed a scene JSON asks for: its "seed", else the default 1 (docs/running.md).
 std::uint64_t seed_of(const std::string& scene_json) {
   const nlohmann::json j = nlohmann::json::parse(scene_json, nullptr, false);
   if (j.is_object() && j.contains("seed") && j["seed"].is_number_unsigned()) {

@@ -32,7 +32,7 @@ class Statement {
   ~Statement();
 
   // A non-finite double binds NULL: SQLite would store NaN as NULL anyway and infinity is
-  // never written (shared/interfaces.md).
+  // never written (docs/running.md).
   Statement& bind_double(int index, double value);
   Statement& bind_int64(int index, std::int64_t value);
   Statement& bind_text(int index, std::string_view text);

@@ -18,7 +18,7 @@ std::string kernel_name(Kernel kernel);
 
 /// The kernel K(u), each integrating to 1:
 ///   gaussian      exp(-u²/2)/sqrt(2π)  (the paper prints 1/(2π); that does not integrate
-///                 to 1, paper-notes decision 4)
+///                 to 1, docs/physics.md, decision 4)
 ///   epanechnikov  3/4 (1 - u²) on [-1, 1]
 ///   box           1 on [-1/2, 1/2]
 double kernel_value(Kernel kernel, double u);
@@ -30,7 +30,7 @@ double kernel_support(Kernel kernel);
 /// Standard deviation of the kernel in units of h: 1, 1/sqrt(5) ≈ 0.447, 1/sqrt(12) ≈ 0.289.
 double kernel_std(Kernel kernel);
 
-/// Silverman's rule of thumb as the paper writes it: h = 1.06 σ n^(-1/5) (paper-notes
+/// Silverman's rule of thumb as the paper writes it: h = 1.06 σ n^(-1/5) (docs/physics.md,
 /// decision 9). Every kernel uses this same h, so the Epanechnikov and box estimates
 /// smooth less than the Gaussian one (kernel_std).
 double silverman_bandwidth(std::span<const double> x);

@@ -22,8 +22,8 @@ struct PairParameters {
 PairParameters grain_pair_parameters(double r_i, double m_i, double j_i, double r_j, double m_j,
                                      double j_j);
 
-// A wall is a fixed rectangle of infinite mass (paper-notes decision 6): l = r_i, m_perp = m_i,
-// m_par = 1 / (1/m_i + r_i^2/J_i).
+// A wall is a fixed rectangle of infinite mass (docs/physics.md, decision 6): l = r_i, m_perp =
+// m_i, m_par = 1 / (1/m_i + r_i^2/J_i).
 PairParameters wall_pair_parameters(double r_i, double m_i, double j_i);
 
 // What the contact law needs of a pair, computed once when the pair becomes a candidate:
@@ -45,10 +45,10 @@ struct ContactHistory {
 
 // Kinematics of a contact at the current step.
 struct ContactKinematics {
-  double overlap_area = 0.0;       // A
-  double line_length = 0.0;        // L = |c2 - c1|
-  double normal_speed = 0.0;       // approach speed of i towards j along n at the contact point
-  double tangential_speed = 0.0;   // v_par = (v_i(s) - v_j(s)) . t
+  double overlap_area = 0.0;      // A
+  double line_length = 0.0;       // L = |c2 - c1|
+  double normal_speed = 0.0;      // approach speed of i towards j along n at the contact point
+  double tangential_speed = 0.0;  // v_par = (v_i(s) - v_j(s)) . t
 };
 
 struct ContactForce {
@@ -57,7 +57,7 @@ struct ContactForce {
 };
 
 // The contact law of the paper, eqs. (normalforce), (forcecsspring) and (cundalstrack):
-//   h_eff = A / l,  dh_eff/dt = L v_n / l  (paper-notes decision 7),
+//   h_eff = A / l,  dh_eff/dt = L v_n / l  (docs/physics.md, decision 7),
 //   F_perp = max(E h_eff + gamma sqrt(E m_perp) dh_eff/dt, 0),
 //   F*(t)  = clamp(F*(t - dt) + v_par(t - dt) dt (2/7) E, +-mu F_perp(t)),
 //   F_par  = clamp(F*(t) + v_par sqrt((2/7) E m_par), +-mu F_perp(t)).

@@ -1,10 +1,10 @@
 #pragma once
 
+#include <array>
+
 #include "engine/dynamics/world.h"
 #include "engine/experiment/scene.h"
 #include "engine/experiment/tap_record.h"
-
-#include <array>
 
 namespace edwards {
 
@@ -19,7 +19,7 @@ struct VolumeFraction {
 
 VolumeFraction measure_volume_fraction(const World& world, const TestVolume& square);
 
-// Extensive stress (Love-Weber, paper-notes): S_ij = sum over grains p whose centroid lies in
+// Extensive stress (Love-Weber, docs/physics.md): S_ij = sum over grains p whose centroid lies in
 // the square of sum over their contacts c of (s_c - x_p)_i f^c_j, f^c the force on p, from the
 // contacts of the last force evaluation. {sxx, sxy, syx, syy} in N m; compression gives
 // negative diagonal components.

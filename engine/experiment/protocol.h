@@ -5,8 +5,8 @@
 namespace edwards {
 
 // Gravity during a tap as a function of the tap clock: the time since the current tap began
-// (shared/interfaces.md; not t mod T, so adaptive settling does not shift it).
-//   negative_g (paper eq. for g(t), decision 2 of paper-notes): while t < pulse_duration an
+// (docs/running.md; not t mod T, so adaptive settling does not shift it).
+//   negative_g (paper eq. for g(t), docs/physics.md, decision 2): while t < pulse_duration an
 //     upward acceleration of magnitude pulse_accel, opposite to the rest gravity; then rest
 //     gravity.
 //   rotating_g (decision 3): during one full turn, t < 2 pi / omega, the rest gravity turned

@@ -131,7 +131,7 @@ struct Scene {
   nlohmann::json source;  // the scene as given, stored with every run
 };
 
-// Parses and validates a scene (format in shared/interfaces.md). Strict: an unknown key, a
+// Parses and validates a scene (format in docs/running.md). Strict: an unknown key, a
 // wrong type, a missing required key or a value out of range throws SceneError naming the key.
 Scene parse_scene(const nlohmann::json& j);
 

@@ -6,7 +6,7 @@
 
 namespace edwards {
 
-// A sweep file (shared/interfaces.md, "Sweep file"):
+// A sweep file (docs/cluster.md, the sweep file):
 //   {"base": SCENE, "sweep": {"protocol.pulse_accel": [6, 8, 10], ...}}
 // one scene per value; several keys give their Cartesian product (keys in sorted order, the
 // last varying fastest).

@@ -9,7 +9,7 @@
 
 namespace edwards {
 
-// Writes TAPS.csv (shared/interfaces.md): header `tap,phi,phi_left,phi_right,kinetic_energy,
+// Writes TAPS.csv (docs/running.md): header `tap,phi,phi_left,phi_right,kinetic_energy,
 // at_rest` and, when the scene measures stress, `,sxx,sxy,syx,syy`; one row per tap. Each row is
 // flushed as it is written, so a killed run keeps every finished tap. Numbers round-trip; a
 // value that does not exist (non-finite, or stress missing from a record) is an empty field.

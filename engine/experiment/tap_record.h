@@ -12,12 +12,12 @@ namespace edwards {
 // (paper, section "Excitation protocols": the segregation check). Small = circumradius below
 // the mean of the smallest and largest circumradius of the scene.
 struct SegregationProfile {
-  std::vector<double> heights;           // m, ascending
+  std::vector<double> heights;            // m, ascending
   std::vector<std::int32_t> small_below;  // per height
   std::vector<std::int32_t> large_below;
 };
 
-// What is measured at the end of one relaxation (one row of TAPS.csv, shared/interfaces.md).
+// What is measured at the end of one relaxation (one row of TAPS.csv, docs/running.md).
 struct TapRecord {
   std::int32_t tap = 0;  // from 1
   double phi = 0.0;
@@ -29,8 +29,8 @@ struct TapRecord {
   // {sxx, sxy, syx, syy}, when measure.stress.
   std::optional<std::array<double, 4>> stress;
   std::optional<SegregationProfile> segregation;  // when measure.segregation
-  double time = 0.0;             // simulated time at the measurement, s
-  std::uint64_t steps = 0;       // integration steps since the start of the run
+  double time = 0.0;                              // simulated time at the measurement, s
+  std::uint64_t steps = 0;                        // integration steps since the start of the run
   double relaxation_time = 0.0;  // s from the end of the excitation to the measurement
 };
 

@@ -51,7 +51,7 @@ class TappingRun {
   // Steps spent relaxing, summed over the taps of this process (to compare settle modes).
   std::uint64_t relaxation_steps() const { return relaxation_steps_; }
 
-  // The rest criterion against the phi of the previous check (shared/interfaces.md).
+  // The rest criterion against the phi of the previous check (docs/physics.md, "Rest").
   bool at_rest(double phi_now, double phi_before) const;
 
  private:

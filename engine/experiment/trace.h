@@ -7,7 +7,7 @@
 
 namespace edwards {
 
-// Writes TRACE.csv (shared/interfaces.md): header `t,id,x,y,angle,vx,vy,omega`, one row per
+// Writes TRACE.csv (docs/running.md): header `t,id,x,y,angle,vx,vy,omega`, one row per
 // body per written step; the angle is cumulative, numbers round-trip.
 class TraceWriter {
  public:

@@ -12,7 +12,7 @@ namespace edwards {
 inline constexpr int kMaxPolygonVertices = 64;
 
 // Vertices of a regular polygon with `sides` >= 3 and circumradius `circumradius` > 0, centred
-// at the origin, counter-clockwise, vertex 0 on the +x axis (paper-notes decision 8).
+// at the origin, counter-clockwise, vertex 0 on the +x axis (docs/physics.md, decision 8).
 std::vector<Vec2> regular_polygon(int sides, double circumradius);
 
 // Signed area (positive for counter-clockwise vertices), by the shoelace formula taken
@@ -28,7 +28,7 @@ Vec2 polygon_centroid(std::span<const Vec2> vertices);
 double polygon_inertia(std::span<const Vec2> vertices, double density);
 
 // Moment of inertia of a regular n-gon of mass m and circumradius R about its centre:
-// J = m R^2 (1 + 2 cos^2(pi/n)) / 6 (paper-notes).
+// J = m R^2 (1 + 2 cos^2(pi/n)) / 6 (docs/physics.md).
 double regular_polygon_inertia(int sides, double circumradius, double mass);
 
 // True if the vertices form a strictly convex polygon in counter-clockwise order

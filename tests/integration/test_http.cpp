@@ -1,4 +1,4 @@
-// The HTTP JSON gateway of the real edwardsd (shared/interfaces.md, "Server").
+// The HTTP JSON gateway of the real edwardsd (server/README.md).
 #include <gtest/gtest.h>
 #include <httplib.h>
 

@@ -56,7 +56,7 @@ double observed_order(IntegratorKind kind, double dt, bool exact_start = true) {
 
 TEST(Integrator, Gear6ConvergesWithOrderFive) {
   // The 3/16 corrector for velocity-dependent forces gives a global order of 5
-  // (shared/paper-notes.md); measured 5.00 between dt = 0.02 and 0.01.
+  // (docs/physics.md); measured 5.00 between dt = 0.02 and 0.01.
   const double order = observed_order(IntegratorKind::kGear6, 0.02);
   EXPECT_NEAR(order, 5.0, 0.2);
   // And it is far more accurate than Verlet at the same step.

@@ -1,4 +1,5 @@
-// The engine against exact results of its own model (shared/paper-notes.md, "Consequences").
+// The engine against exact results of its own model (docs/physics.md, "Decisions" and its
+// consequences).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -105,12 +106,12 @@ TEST_P(RestitutionTest, MatchesTheExactSolutionOfTheForceLaw) {
 
 INSTANTIATE_TEST_SUITE_P(
     PaperAndStiffAndScaled, RestitutionTest,
-    ::testing::Values(std::make_tuple(1000.0, 0.009, 0.1),   // the paper's grain
-                      std::make_tuple(1000.0, 0.009, 2.0),   // a fast impact
-                      std::make_tuple(1e5, 0.009, 0.1),      // E raised 100x
-                      std::make_tuple(1e7, 0.009, 0.1),      // E raised 10000x
-                      std::make_tuple(1000.0, 0.0009, 0.01), // grain 10x smaller
-                      std::make_tuple(1000.0, 0.09, 0.3)));  // grain 10x larger
+    ::testing::Values(std::make_tuple(1000.0, 0.009, 0.1),    // the paper's grain
+                      std::make_tuple(1000.0, 0.009, 2.0),    // a fast impact
+                      std::make_tuple(1e5, 0.009, 0.1),       // E raised 100x
+                      std::make_tuple(1e7, 0.009, 0.1),       // E raised 10000x
+                      std::make_tuple(1000.0, 0.0009, 0.01),  // grain 10x smaller
+                      std::make_tuple(1000.0, 0.09, 0.3)));   // grain 10x larger
 
 // --- Friction on an incline (tilted gravity) -----------------------------------------------
 
@@ -175,8 +176,8 @@ Invariants invariants(const World& w) {
   for (int i = 0; i < w.body_count(); ++i) {
     const double m = w.shape(i).mass;
     inv.momentum += m * w.velocity(i);
-    inv.angular_momentum += m * cross(w.position(i), w.velocity(i)) +
-                            w.shape(i).inertia * w.angular_velocity(i);
+    inv.angular_momentum +=
+        m * cross(w.position(i), w.velocity(i)) + w.shape(i).inertia * w.angular_velocity(i);
   }
   inv.kinetic_energy = w.kinetic_energy();
   return inv;
@@ -212,7 +213,7 @@ TEST(Collision, SpinningDecagonsKeepMomentumAndAngularMomentum) {
 
 TEST(Collision, SpinningDecagonsLoseAModelDefinedFractionOfEnergy) {
   // Without damping and friction the chord-normal force of a contact that rotates while loaded
-  // is not a gradient (paper-notes), so this collision changes the kinetic energy by a
+  // is not a gradient (docs/physics.md), so this collision changes the kinetic energy by a
   // property of the model: KE_after / KE_before -> 0.9701725 as dt -> 0 (measured: 0.97017340,
   // 0.97017268, 0.97017255, 0.97017252 at dt = 4, 2, 1, 0.5 us). The numerical part converges.
   Invariants b1;

@@ -273,7 +273,7 @@ TEST(RunFile, AReaderSeesEachTapAsSoonAsItIsStored) {
 }
 
 TEST(RunFile, AgreesWithTheCsvBitForBit) {
-  // shared/interfaces.md: analyses of TAPS.csv and of the database must agree.
+  // docs/running.md: analyses of TAPS.csv and of the database must agree.
   TempDir dir;
   RunFile run = RunFile::create(dir.file("run.sqlite"), a_scene(), 1, "v");
   TapCsvWriter csv(dir.file("taps.csv"), true);

@@ -15,7 +15,7 @@ namespace {
 
 using json = nlohmann::json;
 
-// The example scene of shared/interfaces.md, verbatim.
+// The example scene of docs/running.md, verbatim.
 json example_scene() {
   return json::parse(R"({
   "name": "negative-g-20",
