@@ -205,7 +205,6 @@ int run_tapping_scene(const Scene& scene, World& world, TappingRun& run, RunFile
   TappingOptions options;
   if (run_file != nullptr) options.sinks.push_back(run_file);
   if (csv) options.sinks.push_back(&*csv);
-  options.checkpoint_every = scene.checkpoint_every;
   options.stop = &g_stop;
   options.on_tap = [&progress](const TapRecord& t) { progress.on_tap(t); };
   options.on_progress = [&progress] { progress.on_step(); };
@@ -220,9 +219,12 @@ int run_tapping_scene(const Scene& scene, World& world, TappingRun& run, RunFile
   const double wall = seconds_since(start);
   if (csv) csv->close();
   print_summary(scene, world, wall);
+  const std::optional<bool> prepared_at_rest = run.prepared_at_rest();
+  const char* preparation = !prepared_at_rest   ? "not recorded in the checkpoint resumed from"
+                            : *prepared_at_rest ? "ended at rest"
+                                                : "hit protocol.preparation_time";
   std::printf("%d taps done; %d measured while not at rest; preparation %s\n", run.taps_done(),
-              progress.not_at_rest(),
-              run.prepared_at_rest() ? "ended at rest" : "hit protocol.preparation_time");
+              progress.not_at_rest(), preparation);
   if (!args.snapshot_path.empty()) write_vtk_snapshot(world, args.snapshot_path);
   if (outcome == RunOutcome::kStopped) {
     std::fprintf(stderr, "edwards: interrupted after %d taps%s\n", run.taps_done(),

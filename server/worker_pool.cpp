@@ -148,7 +148,6 @@ void WorkerPool::run_job(std::int64_t id) {
     StoreSink sink(store_, id);
     TappingOptions options;
     options.sinks.push_back(&sink);
-    options.checkpoint_every = scene.checkpoint_every;
     options.stop = &stop_;
     options.cancel = &running->cancel;
     options.on_tap = [this, &running, &world](const TapRecord&) {

@@ -5,6 +5,7 @@
 
 #include "engine/experiment/placement.h"
 #include "engine/experiment/random.h"
+#include "engine/geometry/overlap.h"
 
 namespace edwards {
 
@@ -36,6 +37,40 @@ void add_box(const BoxSpec& box, World& world) {
   c.min_y = 0.0;
   c.max_y = box.height ? *box.height : std::numeric_limits<double>::infinity();
   world.set_container(c);
+}
+
+// The first step would stop a run whose exactly placed bodies overlap deeper than the engine
+// allows; that is an error of the scene, named by its key.
+void check_bodies_apart(const World& world, std::size_t bodies) {
+  const double limit = world.config().max_overlap_fraction;
+  std::vector<Vec2> p;
+  std::vector<Vec2> q;
+  auto refuse = [&](std::size_t k, const std::string& other, double area, double allowed) {
+    std::ostringstream m;
+    m.precision(3);
+    m << "overlaps " << other << " by " << area << " m^2, more than the " << 100.0 * limit
+      << " % of the smaller grain's area (" << allowed << " m^2) the contact law allows";
+    throw SceneError("bodies[" + std::to_string(k) + "]", m.str());
+  };
+  for (std::size_t j = 0; j < bodies; ++j) {
+    const int bj = static_cast<int>(j);
+    world.body_vertices(bj, q);
+    for (std::size_t i = 0; i < j; ++i) {
+      const int bi = static_cast<int>(i);
+      const double reach = world.shape(bi).circumradius + world.shape(bj).circumradius;
+      const Vec2 d = world.position(bj) - world.position(bi);
+      if (dot(d, d) >= reach * reach) continue;
+      world.body_vertices(bi, p);
+      const double area = convex_overlap(p, q).area;
+      const double allowed = limit * std::min(world.shape(bi).area, world.shape(bj).area);
+      if (area > allowed) refuse(j, "bodies[" + std::to_string(i) + "]", area, allowed);
+    }
+    for (const Wall& wall : world.walls()) {
+      const double area = convex_overlap(wall.vertices, q).area;
+      const double allowed = limit * world.shape(bj).area;
+      if (area > allowed) refuse(j, "a wall of the box", area, allowed);
+    }
+  }
 }
 
 }  // namespace
@@ -81,6 +116,7 @@ World build_world(const Scene& scene, const BuildOptions& options) {
     const int shape = world.add_regular_shape(b.sides, b.circumradius);
     world.add_body(shape, b.position, b.angle, b.velocity, b.omega);
   }
+  check_bodies_apart(world, scene.bodies.size());
   check_time_step(scene, world, options);
   return world;
 }

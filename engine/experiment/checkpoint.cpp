@@ -7,7 +7,9 @@ namespace edwards {
 
 namespace {
 
-constexpr char kMagic[8] = {'E', 'D', 'W', 'C', 'K', 'P', 'T', '2'};
+// The last byte is the format version.
+constexpr char kMagic[8] = {'E', 'D', 'W', 'C', 'K', 'P', 'T', '3'};
+constexpr std::size_t kVersionByte = sizeof(kMagic) - 1;
 
 // FNV-1a: enough to detect a torn or damaged blob.
 std::uint64_t checksum(const char* data, std::size_t size) {
@@ -90,7 +92,10 @@ std::string encode_checkpoint(const Checkpoint& c) {
   w.put(static_cast<std::uint8_t>(c.prepared ? 1 : 0));
   w.put(c.phase_step);
   w.put(c.last_check_phi);
-  w.put_string(c.random_state);
+  // 0 not known or not prepared, 1 ended at rest, 2 hit the preparation time.
+  std::uint8_t preparation = 0;
+  if (c.prepared && c.prepared_at_rest) preparation = *c.prepared_at_rest ? 1 : 2;
+  w.put(preparation);
   const std::uint64_t sum = checksum(w.str().data(), w.str().size());
   w.put(sum);
   return std::move(w.str());
@@ -98,8 +103,13 @@ std::string encode_checkpoint(const Checkpoint& c) {
 
 Checkpoint decode_checkpoint(const std::string& blob) {
   if (blob.size() < sizeof(kMagic) + sizeof(std::uint64_t) ||
-      std::memcmp(blob.data(), kMagic, sizeof(kMagic)) != 0) {
+      std::memcmp(blob.data(), kMagic, kVersionByte) != 0) {
     throw std::invalid_argument("not an edwards checkpoint");
+  }
+  const char version = blob[kVersionByte];
+  if (version != '2' && version != '3') {
+    throw std::invalid_argument(std::string("checkpoint format ") + version +
+                                " is not one this build reads (2, 3)");
   }
   const std::size_t body = blob.size() - sizeof(std::uint64_t);
   std::uint64_t stored;
@@ -137,7 +147,13 @@ Checkpoint decode_checkpoint(const std::string& blob) {
   c.prepared = r.get<std::uint8_t>() != 0;
   c.phase_step = r.get<std::int64_t>();
   c.last_check_phi = r.get<double>();
-  c.random_state = r.get_string();
+  if (version == '2') {
+    r.get_string();  // the unused generator's state
+  } else {
+    const auto preparation = r.get<std::uint8_t>();
+    if (preparation > 2) throw std::invalid_argument("checkpoint is damaged");
+    if (c.prepared && preparation != 0) c.prepared_at_rest = preparation == 1;
+  }
   if (!r.done()) throw std::invalid_argument("checkpoint has trailing data");
   return c;
 }

@@ -19,11 +19,7 @@ std::int64_t steps_in(double seconds, double dt) {
 }  // namespace
 
 TappingRun::TappingRun(const Scene& scene, World& world)
-    : scene_(scene),
-      world_(world),
-      random_(scene.seed),
-      square_(test_volume_of(scene)),
-      last_check_phi_(kNoPhi) {
+    : scene_(scene), world_(world), square_(test_volume_of(scene)), last_check_phi_(kNoPhi) {
   if (scene.protocol.kind == ProtocolKind::kNone) {
     throw SceneError("protocol.kind", "a tapping run needs negative_g or rotating_g");
   }
@@ -76,7 +72,7 @@ Checkpoint TappingRun::checkpoint() const {
   c.prepared = prepared_;
   c.phase_step = phase_step_;
   c.last_check_phi = last_check_phi_;
-  c.random_state = random_.state();
+  c.prepared_at_rest = prepared_at_rest_;
   return c;
 }
 
@@ -84,10 +80,9 @@ void TappingRun::restore(const Checkpoint& c) {
   world_.restore(c.world);
   taps_done_ = c.taps_done;
   prepared_ = c.prepared;
-  prepared_at_rest_ = c.prepared;
+  prepared_at_rest_ = c.prepared ? c.prepared_at_rest : std::nullopt;
   phase_step_ = c.phase_step;
   last_check_phi_ = c.last_check_phi;
-  random_.set_state(c.random_state);
 }
 
 void TappingRun::emit_checkpoint(const TappingOptions& options) const {
@@ -136,7 +131,7 @@ void TappingRun::tap_step(const TappingOptions& options) {
   last_check_phi_ = kNoPhi;
   if (options.on_tap) options.on_tap(record);
   const bool last = taps_done_ >= scene_.protocol.taps;
-  if (last || (options.checkpoint_every > 0 && taps_done_ % options.checkpoint_every == 0)) {
+  if (last || (scene_.checkpoint_every > 0 && taps_done_ % scene_.checkpoint_every == 0)) {
     emit_checkpoint(options);
   }
 }
@@ -150,6 +145,11 @@ RunOutcome TappingRun::run(const TappingOptions& options) {
     }
     if (!prepared_) {
       preparation_step(options);
+      if (!prepared_ && options.cancel != nullptr &&
+          options.cancel->load(std::memory_order_relaxed)) {
+        emit_checkpoint(options);
+        return RunOutcome::kCancelled;
+      }
     } else {
       tap_step(options);
       if (phase_step_ == 0 && taps_done_ < scene_.protocol.taps && options.cancel != nullptr &&

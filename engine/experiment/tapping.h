@@ -3,11 +3,11 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "engine/dynamics/world.h"
 #include "engine/experiment/checkpoint.h"
-#include "engine/experiment/random.h"
 #include "engine/experiment/scene.h"
 #include "engine/experiment/tap_record.h"
 
@@ -15,9 +15,9 @@ namespace edwards {
 
 struct TappingOptions {
   std::vector<TapSink*> sinks;              // every tap and checkpoint goes to each
-  int checkpoint_every = 10;                // taps
   const std::atomic<bool>* stop = nullptr;  // set from a signal: checkpoint and return
-  // Set to end the run at the next tap boundary (a cancelled job keeps its taps).
+  // Set to end the run at the next tap boundary, or at once while pouring and settling (a
+  // cancelled job keeps its taps). Checkpoints fall every scene.checkpoint_every taps.
   const std::atomic<bool>* cancel = nullptr;
   std::function<void(const TapRecord&)> on_tap;
   // Called about every `progress_every` steps (progress lines during long taps).
@@ -46,8 +46,10 @@ class TappingRun {
 
   std::int32_t taps_done() const { return taps_done_; }
   bool prepared() const { return prepared_; }
-  // Whether the preparation ended at rest (false: it hit protocol.preparation_time).
-  bool prepared_at_rest() const { return prepared_at_rest_; }
+  // Once prepared: whether the preparation ended at rest (false: it hit
+  // protocol.preparation_time); empty before, or when restored from a checkpoint that did not
+  // record it.
+  std::optional<bool> prepared_at_rest() const { return prepared_at_rest_; }
   // Steps spent relaxing, summed over the taps of this process (to compare settle modes).
   std::uint64_t relaxation_steps() const { return relaxation_steps_; }
 
@@ -63,7 +65,6 @@ class TappingRun {
 
   const Scene& scene_;
   World& world_;
-  Random random_;
   TestVolume square_;
   double total_mass_ = 0.0;
   std::int64_t excitation_steps_ = 0;
@@ -74,7 +75,7 @@ class TappingRun {
 
   std::int32_t taps_done_ = 0;
   bool prepared_ = false;
-  bool prepared_at_rest_ = false;
+  std::optional<bool> prepared_at_rest_;
   std::int64_t phase_step_ = 0;
   double last_check_phi_;
   std::uint64_t relaxation_steps_ = 0;

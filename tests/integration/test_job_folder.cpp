@@ -66,7 +66,6 @@ std::int64_t partly_run_job(Store& store, const std::string& scene_json, int sto
   std::atomic<bool> stop{false};
   TappingOptions options;
   options.sinks.push_back(&sink);
-  options.checkpoint_every = scene.checkpoint_every;
   options.stop = &stop;
   options.on_tap = [&](const TapRecord& t) {
     if (t.tap >= stop_after) stop.store(true);

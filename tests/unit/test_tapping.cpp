@@ -123,12 +123,12 @@ void expect_same_taps(const std::vector<TapRecord>& a, const std::vector<TapReco
   }
 }
 
-std::vector<TapRecord> run_all(const Scene& scene, CollectingSink& sink, int checkpoint_every) {
+std::vector<TapRecord> run_all(Scene scene, CollectingSink& sink, int checkpoint_every) {
+  scene.checkpoint_every = checkpoint_every;
   World w = build_world(scene);
   TappingRun run(scene, w);
   TappingOptions o;
   o.sinks = {&sink};
-  o.checkpoint_every = checkpoint_every;
   EXPECT_EQ(run.run(o), RunOutcome::kFinished);
   return sink.taps;
 }
@@ -294,19 +294,100 @@ TEST(Checkpoint, EncodingRoundTripsAndRejectsDamage) {
   c.prepared = true;
   c.phase_step = 123;
   c.last_check_phi = 0.8125;
-  c.random_state = "1 2 3";
+  c.prepared_at_rest = false;
   const std::string blob = encode_checkpoint(c);
   const Checkpoint d = decode_checkpoint(blob);
   EXPECT_EQ(d.world.state.r[3], c.world.state.r[3]);
   EXPECT_EQ(d.world.histories[0].second.previous_tangential_speed, -2.0);
   EXPECT_EQ(d.taps_done, 7);
   EXPECT_EQ(d.phase_step, 123);
-  EXPECT_EQ(d.random_state, "1 2 3");
+  EXPECT_EQ(d.prepared_at_rest, std::optional<bool>(false));
   std::string damaged = blob;
   damaged[20] ^= 1;
   EXPECT_THROW(decode_checkpoint(damaged), std::invalid_argument);
   EXPECT_THROW(decode_checkpoint(blob.substr(0, blob.size() - 3)), std::invalid_argument);
   EXPECT_THROW(decode_checkpoint("not a checkpoint"), std::invalid_argument);
+  std::string future = blob;
+  future[7] = '4';
+  EXPECT_THROW(decode_checkpoint(future), std::invalid_argument);
+}
+
+// FNV-1a as the checkpoint format defines it, to write a blob of format 2 by hand.
+std::uint64_t fnv1a(std::string_view data) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char ch : data) {
+    h ^= ch;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+TEST(Checkpoint, FormatTwoStillDecodesWithThePreparationOutcomeUnknown) {
+  // Campaign data in the repository hold format-2 checkpoints: the same fields, then the
+  // state of a random generator (a length-prefixed string) where format 3 has one byte.
+  Checkpoint c;
+  c.world.state.resize(3);
+  c.world.state.r[0][1] = 0.25;
+  c.taps_done = 4;
+  c.prepared = true;
+  c.prepared_at_rest = true;
+  c.phase_step = 9;
+  std::string v3 = encode_checkpoint(c);
+  std::string body = v3.substr(0, v3.size() - 9);  // drop the outcome byte and checksum
+  body[7] = '2';
+  const std::string state = "12345 678";
+  const std::uint64_t size = state.size();
+  body.append(reinterpret_cast<const char*>(&size), sizeof(size));
+  body += state;
+  const std::uint64_t sum = fnv1a(body);
+  body.append(reinterpret_cast<const char*>(&sum), sizeof(sum));
+  const Checkpoint d = decode_checkpoint(body);
+  EXPECT_EQ(d.world.state.r[0][1], 0.25);
+  EXPECT_EQ(d.taps_done, 4);
+  EXPECT_EQ(d.phase_step, 9);
+  EXPECT_TRUE(d.prepared);
+  EXPECT_FALSE(d.prepared_at_rest.has_value());
+}
+
+TEST(Tapping, ARestoredRunReportsHowItsPreparationEnded) {
+  // A preparation far too short to come to rest: it ends at its time limit, and a run resumed
+  // from a later checkpoint must say so (it used to report "ended at rest").
+  Scene scene = small_tapping(SettleMode::kFixed);
+  scene.protocol.preparation_time = 0.05;
+  scene.protocol.taps = 2;
+  scene.checkpoint_every = 1;
+  World w = build_world(scene);
+  TappingRun run(scene, w);
+  CollectingSink sink;
+  TappingOptions o;
+  o.sinks = {&sink};
+  ASSERT_EQ(run.run(o), RunOutcome::kFinished);
+  ASSERT_EQ(run.prepared_at_rest(), std::optional<bool>(false));
+  World w2 = build_world(scene);
+  TappingRun resumed(scene, w2);
+  resumed.restore(decode_checkpoint(sink.checkpoints.back().second));
+  EXPECT_EQ(resumed.taps_done(), 2);
+  EXPECT_EQ(resumed.prepared_at_rest(), std::optional<bool>(false));
+}
+
+TEST(Tapping, CancelDuringThePreparationEndsItAtOnce) {
+  const Scene scene = small_tapping(SettleMode::kFixed);
+  World w = build_world(scene);
+  TappingRun run(scene, w);
+  std::atomic<bool> cancel{false};
+  CollectingSink sink;
+  TappingOptions o;
+  o.sinks = {&sink};
+  o.cancel = &cancel;
+  o.progress_every = 100;
+  o.on_progress = [&] { cancel = true; };  // after 100 steps of pouring
+  EXPECT_EQ(run.run(o), RunOutcome::kCancelled);
+  EXPECT_FALSE(run.prepared());
+  EXPECT_EQ(run.taps_done(), 0);
+  EXPECT_TRUE(sink.taps.empty());
+  EXPECT_EQ(w.step_count(), 101u);  // the step after the flag was set, not 1.5 s of settling
+  ASSERT_EQ(sink.checkpoints.size(), 1u);
+  EXPECT_FALSE(decode_checkpoint(sink.checkpoints.back().second).prepared);
 }
 
 }  // namespace

@@ -69,6 +69,43 @@ TEST(Reproducibility, SameSceneAndSeedGiveTheSameStateBitForBit) {
   EXPECT_NE(a.integrator_state().r[0].size() > 0 ? c.position(0).x : 0.0, a.position(0).x);
 }
 
+// The field a SceneError of build_world names, or "" when the scene builds.
+std::string refused_field(const Scene& scene) {
+  try {
+    (void)build_world(scene);
+    return "";
+  } catch (const SceneError& e) {
+    return e.field();
+  }
+}
+
+TEST(Bodies, ExactlyPlacedBodiesInsideEachOtherAreASceneErrorNamingTheLaterOne) {
+  Scene scene = small_pile(0, 0, 0.2);
+  scene.grains.clear();
+  const double r = 0.01;
+  for (double x : {0.05, 0.10, 0.15}) {
+    BodySpec b;
+    b.circumradius = r;
+    b.position = {x, 0.02};
+    scene.bodies.push_back(b);
+  }
+  EXPECT_EQ(refused_field(scene), "");
+  // A light overlap (a configuration copied from a trace has them) is a contact, not an error.
+  scene.bodies[2].position = {0.10 + 1.9 * r, 0.02};
+  EXPECT_EQ(refused_field(scene), "");
+  // On top of each other: the first step would stop the run; the scene is refused instead.
+  scene.bodies[2].position = {0.10 + 0.2 * r, 0.02};
+  EXPECT_EQ(refused_field(scene), "bodies[2]");
+  try {
+    (void)build_world(scene);
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("overlaps bodies[1]"), std::string::npos) << e.what();
+  }
+  // Half inside the floor.
+  scene.bodies[2].position = {0.15, 0.0};
+  EXPECT_EQ(refused_field(scene), "bodies[2]");
+}
+
 TEST(TimeStep, ATooLargeStepIsRefusedNamingTimeStepAndTheStepThatWouldDo) {
   Scene scene = small_pile(5, 5, 0.1);
   scene.integrator = IntegratorKind::kVerlet;
