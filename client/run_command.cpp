@@ -18,6 +18,7 @@
 #include "engine/experiment/build_world.h"
 #include "engine/experiment/checkpoint.h"
 #include "engine/experiment/measurement.h"
+#include "engine/experiment/run.h"
 #include "engine/experiment/run_plain.h"
 #include "engine/experiment/scene.h"
 #include "engine/experiment/tap_csv.h"
@@ -190,8 +191,10 @@ int run_plain_scene(const Scene& scene, World& world, const RunArgs& args) {
   return 0;
 }
 
-int run_tapping_scene(const Scene& scene, World& world, TappingRun& run, RunFile* run_file,
-                      const RunArgs& args) {
+int run_tapping_scene(Run& tapping_run, RunFile* run_file, const RunArgs& args) {
+  const Scene& scene = tapping_run.scene();
+  World& world = tapping_run.world();
+  TappingRun& run = tapping_run.tapping();
   std::optional<TapCsvWriter> csv;
   const bool with_stress = scene.measure.stress;
   if (!args.csv_path.empty()) {
@@ -249,28 +252,30 @@ int run_locally(const RunArgs& args) {
       RunFile run_file = RunFile::open(args.resume_path);
       Scene scene = parse_scene(run_file.scene());
       if (args.threads > 0) scene.threads = args.threads;
-      World world = build_world(scene);
-      TappingRun run(scene, world);
-      if (const auto checkpoint = run_file.last_checkpoint()) {
-        run.restore(decode_checkpoint(checkpoint->second));
+      Run run(std::move(scene));
+      const Resumption resumption = run.resume_from(run_file);
+      for (const std::string& why : resumption.unusable) {
+        std::fprintf(stderr, "edwards: unusable checkpoint (%s), tried an older one\n",
+                     why.c_str());
       }
-      // Taps after the checkpoint are measured again, identically.
-      run_file.truncate_taps_after(run.taps_done());
       run_file.set_status(RunStatus::kRunning);
       std::fprintf(stderr, "edwards: resuming %s after tap %d of %d\n", args.resume_path.c_str(),
-                   run.taps_done(), scene.protocol.taps);
-      return run_tapping_scene(scene, world, run, &run_file, args);
+                   run.tapping().taps_done(), run.scene().protocol.taps);
+      return run_tapping_scene(run, &run_file, args);
     }
     Scene scene = args.scene.is_null() ? load_scene_file(args.scene_path) : parse_scene(args.scene);
     if (args.threads > 0) scene.threads = args.threads;
-    World world = build_world(scene);
-    if (scene.protocol.kind == ProtocolKind::kNone) return run_plain_scene(scene, world, args);
+    if (scene.protocol.kind == ProtocolKind::kNone) {
+      World world = build_world(scene);
+      return run_plain_scene(scene, world, args);
+    }
+    Run run(std::move(scene));
     std::optional<RunFile> run_file;
     if (!args.out_path.empty()) {
-      run_file.emplace(RunFile::create(args.out_path, scene.source, scene.seed, version_string()));
+      run_file.emplace(
+          RunFile::create(args.out_path, run.scene().source, run.scene().seed, version_string()));
     }
-    TappingRun run(scene, world);
-    return run_tapping_scene(scene, world, run, run_file ? &*run_file : nullptr, args);
+    return run_tapping_scene(run, run_file ? &*run_file : nullptr, args);
   } catch (const SceneError& e) {
     std::fprintf(stderr, "edwards: invalid scene %s: %s\n", source.c_str(), e.what());
     return 2;
@@ -297,11 +302,9 @@ int snapshot(const SnapshotArgs& args) {
         args.input.size() > 7 && args.input.compare(args.input.size() - 7, 7, ".sqlite") == 0;
     if (is_run) {
       RunFile run_file = RunFile::open(args.input);
-      const Scene scene = parse_scene(run_file.scene());
-      World world = build_world(scene);
-      if (const auto checkpoint = run_file.last_checkpoint()) {
-        world.restore(decode_checkpoint(checkpoint->second).world);
-      }
+      Run run(parse_scene(run_file.scene()));
+      run.restore_newest(run_file.checkpoints());
+      const World& world = run.world();
       write_vtk_snapshot(world, args.out_path);
       std::printf("wrote %s: %d grains at t = %.6f s\n", args.out_path.c_str(), world.body_count(),
                   world.time());

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "engine/analysis/stats.h"
+#include "engine/experiment/scene.h"
 #include "storage/segregation_json.h"
 #include "storage/tap_row.h"
 
@@ -20,7 +21,7 @@ constexpr const char* kConnectionPragmas =
     "PRAGMA foreign_keys = ON;";
 constexpr int kBusyTimeoutMs = 10000;
 
-constexpr const char* kSchemaV1 = R"sql(
+const std::string kSchemaV1 = std::string(R"sql(
 CREATE TABLE jobs (
   id INTEGER PRIMARY KEY,
   name TEXT NOT NULL,
@@ -40,20 +41,8 @@ CREATE TABLE jobs (
 CREATE INDEX jobs_by_state ON jobs (state, priority DESC, id);
 CREATE TABLE taps (
   job_id INTEGER NOT NULL REFERENCES jobs (id),
-  tap INTEGER NOT NULL,
-  phi REAL,
-  phi_left REAL,
-  phi_right REAL,
-  kinetic_energy REAL,
-  at_rest INTEGER NOT NULL CHECK (at_rest IN (0, 1)),
-  sxx REAL,
-  sxy REAL,
-  syx REAL,
-  syy REAL,
-  segregation TEXT,
-  time REAL NOT NULL,
-  steps INTEGER NOT NULL,
-  relaxation_time REAL NOT NULL,
+  tap INTEGER NOT NULL,)sql") +
+                              kTapValueColumnsSql + R"sql(,
   PRIMARY KEY (job_id, tap)
 ) WITHOUT ROWID;
 CREATE TABLE checkpoints (
@@ -110,28 +99,10 @@ constexpr const char* kJobColumns =
     "s.std, s.mean_lo, s.mean_hi, s.std_lo, s.std_hi, s.last_phi, j.code_version, j.seed";
 constexpr const char* kJobFrom = " FROM jobs j LEFT JOIN job_summaries s ON s.job_id = j.id";
 
-constexpr const char* kTapColumns =
-    "tap, phi, phi_left, phi_right, kinetic_energy, at_rest, sxx, sxy, syx, syy, segregation, "
-    "time, steps, relaxation_time";
-
 std::int64_t now_ms() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
-}
-
-std::int64_t pragma_int(sqlite::Database& db, const char* pragma) {
-  sqlite::Statement s = db.prepare(std::string("PRAGMA ") + pragma);
-  return s.step() ? s.column_int64(0) : 0;
-}
-
-// The seed a scene JSON asks for: its "seed", else the default 1 (docs/running.md).
-std::uint64_t seed_of(const std::string& scene_json) {
-  const nlohmann::json j = nlohmann::json::parse(scene_json, nullptr, false);
-  if (j.is_object() && j.contains("seed") && j["seed"].is_number_unsigned()) {
-    return j["seed"].get<std::uint64_t>();
-  }
-  return 1;
 }
 
 // Jobs stored before version 3 get the seed of their scene; their code version is unknown.
@@ -139,7 +110,8 @@ void fill_seeds(sqlite::Database& db) {
   std::vector<std::pair<std::int64_t, std::uint64_t>> seeds;
   {
     sqlite::Statement s = db.prepare("SELECT id, scene_json FROM jobs");
-    while (s.step()) seeds.emplace_back(s.column_int64(0), seed_of(s.column_text(1)));
+    while (s.step())
+      seeds.emplace_back(s.column_int64(0), scene_seed(nlohmann::json::parse(s.column_text(1))));
   }
   sqlite::Statement update = db.prepare("UPDATE jobs SET seed = ?2 WHERE id = ?1");
   for (const auto& [id, seed] : seeds) {
@@ -150,8 +122,8 @@ void fill_seeds(sqlite::Database& db) {
 // Brings the schema from `version` to Store::kSchemaVersion, one step per version, each in
 // the same transaction as its user_version bump.
 void migrate(sqlite::Database& db, const std::string& path) {
-  const std::int64_t application_id = pragma_int(db, "application_id");
-  const std::int64_t version = pragma_int(db, "user_version");
+  const std::int64_t application_id = db.pragma_int("application_id");
+  const std::int64_t version = db.pragma_int("user_version");
   if (version == 0 && application_id == 0) {
     sqlite::Statement tables = db.prepare("SELECT count(*) FROM sqlite_schema");
     if (tables.step() && tables.column_int64(0) != 0) {
@@ -578,31 +550,10 @@ void Store::update_summary(std::int64_t id) {
 
 void Store::insert_tap(std::int64_t id, const TapRecord& tap) {
   sqlite::Statement s = writer_.prepare(std::string("INSERT INTO taps (job_id, ") + kTapColumns +
-                                        ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
-                                        "?11, ?12, ?13, ?14, ?15)");
-  s.bind_int64(1, id)
-      .bind_int64(2, tap.tap)
-      .bind_double(3, tap.phi)
-      .bind_double(4, tap.phi_left)
-      .bind_double(5, tap.phi_right)
-      .bind_double(6, tap.kinetic_energy)
-      .bind_int64(7, tap.at_rest ? 1 : 0);
-  for (int k = 0; k < 4; ++k) {
-    if (tap.stress) {
-      s.bind_double(8 + k, (*tap.stress)[static_cast<std::size_t>(k)]);
-    } else {
-      s.bind_null(8 + k);
-    }
-  }
-  if (tap.segregation) {
-    s.bind_text(12, segregation_to_json(*tap.segregation).dump());
-  } else {
-    s.bind_null(12);
-  }
-  s.bind_double(13, tap.time)
-      .bind_int64(14, static_cast<std::int64_t>(tap.steps))
-      .bind_double(15, tap.relaxation_time)
-      .run();
+                                        ") VALUES (?1, " + tap_placeholders(2) + ")");
+  s.bind_int64(1, id);
+  bind_tap(s, 2, tap);
+  s.run();
 }
 
 void Store::append_tap(std::int64_t id, const TapRecord& tap) {

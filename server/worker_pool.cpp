@@ -5,13 +5,13 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/experiment/build_world.h"
 #include "engine/experiment/checkpoint.h"
+#include "engine/experiment/run.h"
 #include "engine/experiment/scene.h"
 #include "engine/experiment/tapping.h"
 #include "engine/version.h"
+#include "server/job_run_store.h"
 #include "server/log.h"
-#include "server/store_sink.h"
 
 namespace edwards::server {
 namespace {
@@ -101,35 +101,17 @@ void WorkerPool::run_job(std::int64_t id) {
   try {
     const std::optional<JobRecord> record = store_.job(id);
     if (!record) throw std::runtime_error("not in the store");
-    const Scene scene = parse_scene(nlohmann::json::parse(record->scene_json));
-    World world = build_world(scene);
-    TappingRun run(scene, world);
-    // The newest checkpoint that decodes; the one before it if the newest is damaged.
-    const auto checkpoints = store_.checkpoints(id);
-    std::string unusable;
-    bool restored = false;
-    for (const auto& [tap, blob] : checkpoints) {
-      try {
-        run.restore(decode_checkpoint(blob));
-        restored = true;
-        break;
-      } catch (const std::invalid_argument& e) {
-        unusable = e.what();
-        log_line(job_label(id) + ": checkpoint of tap " + std::to_string(tap) + " unusable (" +
-                 unusable + "), trying an older one");
-      }
+    Run run(parse_scene(nlohmann::json::parse(record->scene_json)));
+    const Scene& scene = run.scene();
+    World& world = run.world();
+    TappingRun& tapping = run.tapping();
+    JobRunStore job_store(store_, id);
+    const Resumption resumption = run.resume_from(job_store);
+    for (const std::string& why : resumption.unusable) {
+      log_line(job_label(id) + ": unusable checkpoint (" + why + "), tried an older one");
     }
-    // Starting over would delete the stored taps (e.g. checkpoints of another code version).
-    if (!restored && record->taps_done > 0) {
-      throw std::runtime_error((checkpoints.empty()
-                                    ? std::string("no stored checkpoint")
-                                    : "no stored checkpoint is usable (" + unusable + ")") +
-                               "; not starting over, which would delete its " +
-                               std::to_string(record->taps_done) + " taps");
-    }
-    const bool resumed = run.taps_done() > 0 || run.prepared();
-    store_.truncate_taps_after(id, run.taps_done());
-    store_.start_run(id, run.taps_done() + 1, version_string());
+    const bool resumed = tapping.taps_done() > 0 || tapping.prepared();
+    store_.start_run(id, tapping.taps_done() + 1, version_string());
     store_.mark_running(id);
     {
       // progress() and totals() read these under the lock; bodies != 0 marks them set.
@@ -137,17 +119,16 @@ void WorkerPool::run_job(std::int64_t id) {
       running->start = std::chrono::steady_clock::now();
       running->start_steps = running->counted_steps = world.step_count();
       running->steps.store(world.step_count());
-      running->taps_left_at_start = scene.protocol.taps - run.taps_done();
+      running->taps_left_at_start = scene.protocol.taps - tapping.taps_done();
       running->bodies = world.body_count();
     }
     log_line(job_label(id) +
-             (resumed ? ": resumed from tap " + std::to_string(run.taps_done()) : ": started") +
+             (resumed ? ": resumed from tap " + std::to_string(tapping.taps_done()) : ": started") +
              " (" + std::to_string(scene.protocol.taps) + " taps, " +
              std::to_string(world.body_count()) + " bodies)");
 
-    StoreSink sink(store_, id);
     TappingOptions options;
-    options.sinks.push_back(&sink);
+    options.sinks.push_back(&job_store);
     options.stop = &stop_;
     options.cancel = &running->cancel;
     options.on_tap = [this, &running, &world](const TapRecord&) {
@@ -156,18 +137,18 @@ void WorkerPool::run_job(std::int64_t id) {
       taps_.fetch_add(1);
     };
     options.on_progress = [this, &running, &world] { count_steps(*running, world.step_count()); };
-    switch (run.run(options)) {
+    switch (tapping.run(options)) {
       case RunOutcome::kFinished:
         store_.mark_ended(id, JobState::kSucceeded);
-        log_line(job_label(id) + ": finished, " + std::to_string(run.taps_done()) + " taps");
+        log_line(job_label(id) + ": finished, " + std::to_string(tapping.taps_done()) + " taps");
         break;
       case RunOutcome::kCancelled:
         store_.mark_ended(id, JobState::kCancelled);
-        log_line(job_label(id) + ": cancelled after tap " + std::to_string(run.taps_done()));
+        log_line(job_label(id) + ": cancelled after tap " + std::to_string(tapping.taps_done()));
         break;
       case RunOutcome::kStopped:
         store_.mark_queued(id);
-        log_line(job_label(id) + ": stopped after tap " + std::to_string(run.taps_done()) +
+        log_line(job_label(id) + ": stopped after tap " + std::to_string(tapping.taps_done()) +
                  ", checkpointed, queued for the next start");
         break;
     }

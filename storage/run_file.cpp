@@ -1,7 +1,5 @@
 #include "storage/run_file.h"
 
-#include "storage/tap_row.h"
-
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -11,6 +9,7 @@
 #include <stdexcept>
 
 #include "storage/segregation_json.h"
+#include "storage/tap_row.h"
 
 namespace edwards {
 namespace {
@@ -25,7 +24,7 @@ constexpr const char* kConnectionPragmas =
     "PRAGMA synchronous = FULL;";
 constexpr int kBusyTimeoutMs = 10000;
 
-constexpr const char* kSchema = R"sql(
+const std::string kSchema = std::string(R"sql(
 CREATE TABLE run (
   id INTEGER PRIMARY KEY CHECK (id = 1),
   scene TEXT NOT NULL,             -- the scene JSON as given
@@ -36,20 +35,8 @@ CREATE TABLE run (
   message TEXT NOT NULL DEFAULT ''
 );
 CREATE TABLE taps (
-  tap INTEGER PRIMARY KEY,         -- from 1
-  phi REAL,
-  phi_left REAL,
-  phi_right REAL,
-  kinetic_energy REAL,
-  at_rest INTEGER NOT NULL CHECK (at_rest IN (0, 1)),
-  sxx REAL,                        -- stress: NULL when not measured
-  sxy REAL,
-  syx REAL,
-  syy REAL,
-  segregation TEXT,                -- {"heights", "small_below", "large_below"} or NULL
-  time REAL NOT NULL,
-  steps INTEGER NOT NULL,
-  relaxation_time REAL NOT NULL
+  tap INTEGER PRIMARY KEY,         -- from 1)sql") +
+                            kTapValueColumnsSql + R"sql(
 );
 CREATE TABLE checkpoints (
   tap INTEGER PRIMARY KEY,         -- the state after this tap
@@ -60,18 +47,9 @@ CREATE TABLE checkpoints (
 
 constexpr const char* kNow = "strftime('%Y-%m-%dT%H:%M:%fZ', 'now')";
 
-constexpr const char* kTapColumns =
-    "tap, phi, phi_left, phi_right, kinetic_energy, at_rest, sxx, sxy, syx, syy, segregation, "
-    "time, steps, relaxation_time";
-
 void configure(sqlite::Database& db) {
   sqlite3_busy_timeout(db.get(), kBusyTimeoutMs);
   db.exec(kConnectionPragmas);
-}
-
-std::int64_t pragma_int(sqlite::Database& db, const char* pragma) {
-  sqlite::Statement s = db.prepare(std::string("PRAGMA ") + pragma);
-  return s.step() ? s.column_int64(0) : 0;
 }
 
 void remove_run_files(const std::string& path) {
@@ -101,9 +79,8 @@ std::string_view to_string(RunStatus status) {
 }
 
 RunFile::RunFile(sqlite::Database db) : db_(std::move(db)) {
-  insert_tap_ = db_.prepare(std::string("INSERT INTO taps (") + kTapColumns +
-                            ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, "
-                            "?14)");
+  insert_tap_ = db_.prepare(std::string("INSERT INTO taps (") + kTapColumns + ") VALUES (" +
+                            tap_placeholders(1) + ")");
 }
 
 RunFile RunFile::create(const std::string& path, const nlohmann::json& scene_source,
@@ -156,8 +133,8 @@ RunFile RunFile::open(const std::string& path) {
   std::int64_t application_id = 0;
   std::int64_t version = 0;
   try {
-    application_id = pragma_int(db, "application_id");
-    version = pragma_int(db, "user_version");
+    application_id = db.pragma_int("application_id");
+    version = db.pragma_int("user_version");
   } catch (const sqlite::Error& e) {
     throw std::runtime_error("cannot open run file " + path + ": " +
                              (e.code() == SQLITE_NOTADB ? "not an SQLite database" : e.what()));
@@ -189,7 +166,7 @@ bool RunFile::is_unborn(const std::string& path) {
   try {
     sqlite::Database db(path, SQLITE_OPEN_READONLY);
     sqlite::Statement tables = db.prepare("SELECT count(*) FROM sqlite_schema");
-    return tables.step() && tables.column_int64(0) == 0 && pragma_int(db, "application_id") == 0;
+    return tables.step() && tables.column_int64(0) == 0 && db.pragma_int("application_id") == 0;
   } catch (const sqlite::Error&) {
     return false;  // not SQLite, or unreadable: not ours to replace
   }
@@ -250,10 +227,20 @@ std::vector<TapRecord> RunFile::taps() const {
   return taps;
 }
 
-std::optional<std::pair<std::int32_t, std::string>> RunFile::last_checkpoint() const {
-  sqlite::Statement s = query("SELECT tap, blob FROM checkpoints ORDER BY tap DESC LIMIT 1");
-  if (!s.step()) return std::nullopt;
-  return std::pair{static_cast<std::int32_t>(s.column_int64(0)), s.column_blob(1)};
+std::vector<StoredCheckpoint> RunFile::checkpoints() const {
+  sqlite::Statement s = query("SELECT tap, blob FROM checkpoints ORDER BY tap DESC");
+  std::vector<StoredCheckpoint> result;
+  while (s.step()) {
+    result.push_back(
+        StoredCheckpoint{static_cast<std::int32_t>(s.column_int64(0)), s.column_blob(1)});
+  }
+  return result;
+}
+
+std::int32_t RunFile::taps_stored() const {
+  sqlite::Statement s = query("SELECT COUNT(*) FROM taps");
+  s.step();
+  return static_cast<std::int32_t>(s.column_int64(0));
 }
 
 std::optional<std::string> RunFile::last_checkpoint_at() const {
@@ -271,25 +258,7 @@ void RunFile::truncate_taps_after(std::int32_t tap) {
 
 void RunFile::on_tap(const TapRecord& tap) {
   sqlite::Statement& s = insert_tap_;
-  s.bind_int64(1, tap.tap)
-      .bind_double(2, tap.phi)
-      .bind_double(3, tap.phi_left)
-      .bind_double(4, tap.phi_right)
-      .bind_double(5, tap.kinetic_energy)
-      .bind_int64(6, tap.at_rest ? 1 : 0);
-  if (tap.stress) {
-    for (int k = 0; k < 4; ++k) s.bind_double(7 + k, (*tap.stress)[static_cast<std::size_t>(k)]);
-  } else {
-    for (int k = 0; k < 4; ++k) s.bind_null(7 + k);
-  }
-  if (tap.segregation) {
-    s.bind_text(11, segregation_to_json(*tap.segregation).dump());
-  } else {
-    s.bind_null(11);
-  }
-  s.bind_double(12, tap.time)
-      .bind_int64(13, static_cast<std::int64_t>(tap.steps))
-      .bind_double(14, tap.relaxation_time);
+  bind_tap(s, 1, tap);
   // Outside an explicit transaction the INSERT is its own transaction: committed on return.
   try {
     s.run();

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/experiment/run_store.h"
 #include "engine/experiment/tap_record.h"
 #include "storage/sqlite.h"
 
@@ -28,7 +29,7 @@ std::string_view to_string(RunStatus status);
 //        time, steps, relaxation_time)
 //   checkpoints(tap INTEGER PRIMARY KEY, blob BLOB, created_at)
 // A value that does not exist (NaN) is NULL and reads back as NaN. Move-only.
-class RunFile : public TapSink {
+class RunFile : public RunStore {
  public:
   static constexpr int kSchemaVersion = 1;
   // 'EDWD': marks the file as an edwards run file, so a foreign SQLite file is refused.
@@ -69,13 +70,14 @@ class RunFile : public TapSink {
 
   // All stored taps, in tap order.
   std::vector<TapRecord> taps() const;
-  // The newest checkpoint: the tap after which it was taken and its blob.
-  std::optional<std::pair<std::int32_t, std::string>> last_checkpoint() const;
+  // The stored checkpoints (at most kCheckpointsKept), newest first.
+  std::vector<StoredCheckpoint> checkpoints() const override;
+  std::int32_t taps_stored() const override;
   // When the newest checkpoint was written (ISO 8601, UTC): for a finished run, its end.
   std::optional<std::string> last_checkpoint_at() const;
   // Deletes taps (and checkpoints) after `tap`: a run resumed from the checkpoint of tap
   // `tap` measures them again.
-  void truncate_taps_after(std::int32_t tap);
+  void truncate_taps_after(std::int32_t tap) override;
 
   // Inserts and commits one tap; a tap already stored is an error.
   void on_tap(const TapRecord& tap) override;

@@ -161,6 +161,11 @@ Database& Database::operator=(Database&& other) noexcept {
 // destruction of the owners.
 Database::~Database() { sqlite3_close_v2(db_); }
 
+std::int64_t Database::pragma_int(std::string_view name) const {
+  Statement s = prepare(std::string("PRAGMA ") + std::string(name));
+  return s.step() ? s.column_int64(0) : 0;
+}
+
 void Database::exec(const std::string& sql) {
   char* error = nullptr;
   const int code = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error);

@@ -76,6 +76,8 @@ class Database {
   // Runs one or more statements without results (schema, pragmas).
   void exec(const std::string& sql);
   Statement prepare(std::string_view sql) const { return Statement(db_, sql); }
+  // The integer value of `PRAGMA name` (application_id, user_version), 0 when it has none.
+  std::int64_t pragma_int(std::string_view name) const;
   // Rows changed by the last INSERT, UPDATE or DELETE.
   std::int64_t changes() const { return sqlite3_changes64(db_); }
 

@@ -6,6 +6,40 @@
 
 namespace edwards {
 
+std::string tap_placeholders(int first) {
+  std::string out;
+  for (int k = 0; k < kTapColumnCount; ++k) {
+    if (k > 0) out.append(", ");
+    out.push_back('?');  // (not "?" + to_string: GCC 12 warns falsely, -Wrestrict)
+    out.append(std::to_string(first + k));
+  }
+  return out;
+}
+
+void bind_tap(sqlite::Statement& s, int first, const TapRecord& tap) {
+  s.bind_int64(first, tap.tap)
+      .bind_double(first + 1, tap.phi)
+      .bind_double(first + 2, tap.phi_left)
+      .bind_double(first + 3, tap.phi_right)
+      .bind_double(first + 4, tap.kinetic_energy)
+      .bind_int64(first + 5, tap.at_rest ? 1 : 0);
+  for (int k = 0; k < 4; ++k) {
+    if (tap.stress) {
+      s.bind_double(first + 6 + k, (*tap.stress)[static_cast<std::size_t>(k)]);
+    } else {
+      s.bind_null(first + 6 + k);
+    }
+  }
+  if (tap.segregation) {
+    s.bind_text(first + 10, segregation_to_json(*tap.segregation).dump());
+  } else {
+    s.bind_null(first + 10);
+  }
+  s.bind_double(first + 11, tap.time)
+      .bind_int64(first + 12, static_cast<std::int64_t>(tap.steps))
+      .bind_double(first + 13, tap.relaxation_time);
+}
+
 TapRecord tap_from_row(const sqlite::Statement& s) {
   TapRecord r;
   r.tap = static_cast<std::int32_t>(s.column_int64(0));

@@ -593,6 +593,8 @@ void check_test_volume_fits(const Scene& scene) {
 
 }  // namespace
 
+std::uint64_t scene_seed(const json& j) { return seed_from(Object(j, "")); }
+
 Scene parse_scene(const json& j) {
   if (!j.is_object()) fail("", "a scene must be a JSON object (got " + describe(j) + ")");
   const Object root(j, "");

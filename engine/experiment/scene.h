@@ -135,6 +135,10 @@ struct Scene {
 // wrong type, a missing required key or a value out of range throws SceneError naming the key.
 Scene parse_scene(const nlohmann::json& j);
 
+// The seed a scene JSON asks for, by the rules parse_scene applies ("seed" absent: 1; 5.0 is
+// 5); throws SceneError naming "seed" for anything else.
+std::uint64_t scene_seed(const nlohmann::json& j);
+
 // Reads a scene file: JSON syntax errors become SceneError with field "" and the position.
 Scene load_scene_file(const std::string& path);
 // The JSON of a scene or sweep file, read as strictly as load_scene_file reads it (size limit,

@@ -16,9 +16,10 @@
 #include "engine/experiment/scene.h"
 #include "engine/experiment/tapping.h"
 #include "server/job_folder.h"
+#include "server/job_run_store.h"
 #include "server/store.h"
-#include "server/store_sink.h"
 #include "server_process.h"
+#include "storage/sqlite.h"
 #include "tests/unit/temp_dir.h"
 
 namespace edwards::server {
@@ -62,7 +63,7 @@ std::int64_t partly_run_job(Store& store, const std::string& scene_json, int sto
   TappingRun run(scene, world);
   store.start_run(id, 1, "test-1");
   store.mark_running(id);
-  StoreSink sink(store, id);
+  JobRunStore sink(store, id);
   std::atomic<bool> stop{false};
   TappingOptions options;
   options.sinks.push_back(&sink);
@@ -176,6 +177,33 @@ TEST_F(JobFolderTest, EdwardsdResumesAnImportedJobIntoTheUninterruptedSeries) {
   EXPECT_EQ(stored.runs[1].first_tap, 5);
   EXPECT_NE(stored.runs[1].code_version, "test-1");  // edwardsd's own version
   EXPECT_NE(stored.runs[1].stopped_ms, 0);
+}
+
+// The resume rule of every driver (experiment/run.h), here the server's: a newest checkpoint
+// that does not decode is skipped for the one before it, and the series is still the
+// uninterrupted one. (tests/unit/test_run.cpp checks the same on a run file.)
+TEST_F(JobFolderTest, EdwardsdResumesFromTheOlderCheckpointWhenTheNewestIsDamaged) {
+  ASSERT_GE(store_.checkpoints(id_).size(), 2u);
+  ASSERT_EQ(store_.checkpoints(id_).front().first, 4);
+  {
+    sqlite::Database db(dir_.file("a.sqlite"), SQLITE_OPEN_READWRITE);
+    db.exec("UPDATE checkpoints SET blob = substr(blob, 1, 100) WHERE tap = 4");
+  }
+  std::vector<double> phi;
+  {
+    test_support::ServerProcess server(dir_.file("a.sqlite"), dir_.file("server.log"),
+                                       {"--workers", "1"});
+    const auto jobs = v1::Jobs::NewStub(server.channel());
+    const test_support::WatchResult watch =
+        test_support::watch_to_end(*jobs, "jobs/" + std::to_string(id_));
+    ASSERT_FALSE(watch.messages.empty());
+    EXPECT_EQ(watch.messages.back().state(), v1::Job::SUCCEEDED) << server.log();
+    phi = test_support::stored_phi(server.channel(), "jobs/" + std::to_string(id_));
+    EXPECT_NE(server.log().find("unusable checkpoint (tap 4: "), std::string::npos) << server.log();
+    EXPECT_NE(server.log().find("resumed from tap 3"), std::string::npos) << server.log();
+    EXPECT_EQ(server.terminate(), 0);
+  }
+  EXPECT_EQ(phi, test_support::reference_phi(scene_, dir_.path().string()));
 }
 
 TEST_F(JobFolderTest, ImportAndExportWorkWhileEdwardsdServesTheDatabase) {

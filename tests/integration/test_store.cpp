@@ -78,6 +78,7 @@ TEST(Store, MigratesAVersion2DatabaseGivingEachJobItsSeed) {
   const std::string path = dir.file("s.sqlite");
   std::int64_t seeded = 0;
   std::int64_t unseeded = 0;
+  std::int64_t float_seeded = 0;
   {
     Store store(path);
     NewJob job = new_job();
@@ -85,6 +86,9 @@ TEST(Store, MigratesAVersion2DatabaseGivingEachJobItsSeed) {
     seeded = store.insert_job(job).first.id;
     job.scene_json = R"({"name": "b"})";
     unseeded = store.insert_job(job).first.id;
+    // A scene accepts 5.0 for 5 (parse_scene); the migration reads seeds by the same rule.
+    job.scene_json = R"({"name": "c", "seed": 5.0})";
+    float_seeded = store.insert_job(job).first.id;
   }
   {  // What version 2 looked like: no runs, jobs without code_version and seed.
     sqlite::Database db(path, SQLITE_OPEN_READWRITE);
@@ -94,7 +98,8 @@ TEST(Store, MigratesAVersion2DatabaseGivingEachJobItsSeed) {
   }
   Store store(path);
   EXPECT_EQ(store.job(seeded)->seed, 18446744073709551615ull);
-  EXPECT_EQ(store.job(unseeded)->seed, 1u);        // the default seed
+  EXPECT_EQ(store.job(unseeded)->seed, 1u);  // the default seed
+  EXPECT_EQ(store.job(float_seeded)->seed, 5u);
   EXPECT_EQ(store.job(seeded)->code_version, "");  // not recorded before version 3
   NewJob later = new_job();
   later.code_version = "0.1.0+abc";

@@ -135,13 +135,14 @@ TEST(RunFile, StatusAndMessage) {
 TEST(RunFile, KeepsOnlyTheNewestCheckpoints) {
   TempDir dir;
   RunFile run = RunFile::create(dir.file("run.sqlite"), a_scene(), 1, "v");
-  EXPECT_FALSE(run.last_checkpoint().has_value());
+  EXPECT_TRUE(run.checkpoints().empty());
   std::string blob("\0binary\xff state", 14);
   for (std::int32_t k = 10; k <= 50; k += 10) run.on_checkpoint(k, blob + std::to_string(k));
-  const auto last = run.last_checkpoint();
-  ASSERT_TRUE(last.has_value());
-  EXPECT_EQ(last->first, 50);
-  EXPECT_EQ(last->second, blob + "50") << "blobs are binary-safe";
+  const auto kept_newest_first = run.checkpoints();
+  ASSERT_EQ(kept_newest_first.size(), 2u);
+  EXPECT_EQ(kept_newest_first[0].tap, 50);
+  EXPECT_EQ(kept_newest_first[0].blob, blob + "50") << "blobs are binary-safe";
+  EXPECT_EQ(kept_newest_first[1].tap, 40);
   sqlite::Database db(dir.file("run.sqlite"), SQLITE_OPEN_READONLY);
   sqlite::Statement s = db.prepare("SELECT tap FROM checkpoints ORDER BY tap");
   std::vector<std::int64_t> kept;
@@ -160,7 +161,8 @@ TEST(RunFile, TruncateTapsAfterDropsLaterTapsAndCheckpoints) {
   const auto taps = run.taps();
   ASSERT_EQ(taps.size(), 3u);
   EXPECT_EQ(taps.back().tap, 3);
-  EXPECT_EQ(run.last_checkpoint()->first, 3);
+  EXPECT_EQ(run.checkpoints().front().tap, 3);
+  EXPECT_EQ(run.taps_stored(), 3);
   run.on_tap(a_tap(4));  // measured again after the resume
   EXPECT_EQ(run.taps().size(), 4u);
 }
@@ -344,7 +346,7 @@ TEST(RunFile, AKilledWriterLeavesEveryCommittedTap) {
   const auto taps = run.taps();
   ASSERT_EQ(taps.size(), static_cast<std::size_t>(kTaps));
   for (std::int32_t k = 1; k <= kTaps; ++k) expect_same(taps[k - 1], a_tap(k));
-  EXPECT_EQ(run.last_checkpoint()->first, 20);
+  EXPECT_EQ(run.checkpoints().front().tap, 20);
   EXPECT_EQ(run.status().status, RunStatus::kRunning) << "the killed run never finished";
 }
 

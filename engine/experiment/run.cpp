@@ -1,0 +1,41 @@
+#include "engine/experiment/run.h"
+
+#include <utility>
+
+#include "engine/experiment/checkpoint.h"
+
+namespace edwards {
+
+Run::Run(Scene scene, const BuildOptions& options)
+    : scene_(std::move(scene)), world_(build_world(scene_, options)), tapping_(scene_, world_) {}
+
+Resumption Run::restore_newest(std::span<const StoredCheckpoint> newest_first) {
+  Resumption r;
+  for (const StoredCheckpoint& c : newest_first) {
+    try {
+      tapping_.restore(decode_checkpoint(c.blob));
+      r.checkpoint_tap = c.tap;
+      return r;
+    } catch (const std::invalid_argument& e) {
+      r.unusable.push_back("tap " + std::to_string(c.tap) + ": " + e.what());
+    }
+  }
+  return r;
+}
+
+Resumption Run::resume_from(RunStore& store) {
+  const std::vector<StoredCheckpoint> checkpoints = store.checkpoints();
+  Resumption r = restore_newest(checkpoints);
+  const std::int32_t stored = store.taps_stored();
+  if (!r.checkpoint_tap && stored > 0) {
+    std::string why = checkpoints.empty()
+                          ? "no stored checkpoint"
+                          : "no stored checkpoint is usable (" + r.unusable.back() + ")";
+    throw ResumeError(why + "; not starting over, which would delete its " +
+                      std::to_string(stored) + " taps");
+  }
+  store.truncate_taps_after(tapping_.taps_done());
+  return r;
+}
+
+}  // namespace edwards
