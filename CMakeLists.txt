@@ -62,6 +62,7 @@ if(NOT EDWARDS_GIT_DESCRIBE)
 endif()
 set(EDWARDS_VERSION_STRING "${PROJECT_VERSION}+${EDWARDS_GIT_DESCRIBE}")
 
+include(cmake/layers.cmake)
 add_subdirectory(engine)
 add_subdirectory(storage)
 add_subdirectory(client)

@@ -77,7 +77,7 @@ fs::path prepare_dir(const SweepInput& sweep, const std::string& dir_option) {
     if (fs::equivalent(copy, sweep.path, ec)) return dir;
     bool same = false;
     try {
-      same = load_json_file(copy.string()) == sweep.file;
+      same = strict_json::load_json_file(copy.string()) == sweep.file;
     } catch (const SceneError&) {
     }
     if (!same) {

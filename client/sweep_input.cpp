@@ -17,7 +17,7 @@ std::string point_label(std::size_t i, const nlohmann::json& point) {
 SweepInput read_sweep(const std::string& path) {
   SweepInput in;
   in.path = path;
-  in.file = load_json_file(path);
+  in.file = strict_json::load_json_file(path);
   in.points = sweep_points(in.file);
   const nlohmann::json& base = is_sweep(in.file) ? in.file["base"] : in.file;
   in.base_name = base.value("name", "scene");

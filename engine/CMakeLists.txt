@@ -1,16 +1,35 @@
-# The DEM engine and the experiment layer: no server, SQLite or network code here.
-file(GLOB EDWARDS_ENGINE_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/dynamics/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/experiment/*.cpp)
-add_library(edwards_engine STATIC ${EDWARDS_ENGINE_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/version.cpp)
-target_include_directories(edwards_engine PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(edwards_engine PRIVATE EDWARDS_VERSION_STRING="${EDWARDS_VERSION_STRING}")
-target_link_libraries(edwards_engine PUBLIC nlohmann_json::nlohmann_json PRIVATE edwards_warnings)
+# The DEM engine and the experiment layer: no server, SQLite or network code here. One library
+# per layer (cmake/layers.cmake), each linking only the layers below it.
+file(GLOB EDWARDS_GEOMETRY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*.cpp)
+add_library(edwards_geometry STATIC ${EDWARDS_GEOMETRY_SOURCES})
+edwards_layer(edwards_geometry geometry)
+target_link_libraries(edwards_geometry PRIVATE edwards_warnings)
+
+file(GLOB EDWARDS_DYNAMICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dynamics/*.cpp)
+add_library(edwards_dynamics STATIC ${EDWARDS_DYNAMICS_SOURCES})
+edwards_layer(edwards_dynamics dynamics)
+target_link_libraries(edwards_dynamics PUBLIC edwards_geometry Threads::Threads
+                      PRIVATE edwards_warnings)
+
+file(GLOB EDWARDS_EXPERIMENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/experiment/*.cpp)
+add_library(edwards_experiment STATIC ${EDWARDS_EXPERIMENT_SOURCES}
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/version.cpp)
+edwards_layer(edwards_experiment experiment)
+# On version.cpp alone: the string changes with every commit, and nothing else needs it.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/version.cpp PROPERTIES
+                            COMPILE_DEFINITIONS EDWARDS_VERSION_STRING="${EDWARDS_VERSION_STRING}")
+target_link_libraries(edwards_experiment PUBLIC edwards_dynamics nlohmann_json::nlohmann_json
+                      PRIVATE edwards_warnings)
 
 # The Edwards analysis (statistics, KDE, overlapping histograms, compactivity, quadron fit).
 file(GLOB EDWARDS_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/analysis/*.cpp)
 add_library(edwards_analysis STATIC ${EDWARDS_ANALYSIS_SOURCES})
-target_include_directories(edwards_analysis PUBLIC ${PROJECT_SOURCE_DIR})
+edwards_layer(edwards_analysis analysis)
 target_link_libraries(edwards_analysis PUBLIC Eigen3::Eigen Boost::boost nlohmann_json::nlohmann_json
                       PRIVATE edwards_warnings)
+
+# The whole engine with the repository root on the include path: for tests and benchmarks,
+# which may look at any layer.
+add_library(edwards_engine INTERFACE)
+target_include_directories(edwards_engine INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(edwards_engine INTERFACE edwards_experiment)

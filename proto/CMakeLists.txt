@@ -35,6 +35,6 @@ target_link_libraries(edwards_proto PUBLIC gRPC::grpc++ protobuf::libprotobuf)
 # Hand-written conventions of the API shared by edwardsd and its clients (the generated code
 # stays alone in edwards_proto).
 add_library(edwards_proto_convert STATIC metadata_text.cpp tap_convert.cpp)
-target_include_directories(edwards_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(edwards_proto_convert PUBLIC edwards_proto edwards_engine
+edwards_layer(edwards_proto_convert proto_convert)
+target_link_libraries(edwards_proto_convert PUBLIC edwards_proto edwards_experiment
                       PRIVATE edwards_warnings)

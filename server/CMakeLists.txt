@@ -5,13 +5,23 @@ find_package(gRPC CONFIG REQUIRED)
 # must match how it was built (toolchain-notes.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+
+# The job database (store, job folders, merging run files): shared by edwardsd and the command
+# line, so it is a layer of its own below both (cmake/layers.cmake).
+set(EDWARDS_JOBS_SOURCES job.cpp store.cpp job_folder.cpp merge.cpp identity_hash.cpp)
+list(TRANSFORM EDWARDS_JOBS_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+add_library(edwards_jobs STATIC ${EDWARDS_JOBS_SOURCES})
+edwards_layer(edwards_jobs jobs)
+target_link_libraries(edwards_jobs PUBLIC edwards_storage edwards_analysis PRIVATE edwards_warnings)
+
 file(GLOB EDWARDS_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(REMOVE_ITEM EDWARDS_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+list(REMOVE_ITEM EDWARDS_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${EDWARDS_JOBS_SOURCES})
 add_library(edwards_server STATIC ${EDWARDS_SERVER_SOURCES})
-target_include_directories(edwards_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(edwards_server PUBLIC edwards_proto edwards_proto_convert edwards_storage edwards_engine edwards_analysis
+edwards_layer(edwards_server server)
+target_link_libraries(edwards_server PUBLIC edwards_jobs edwards_proto edwards_proto_convert
                       gRPC::grpc++ PkgConfig::HTTPLIB PRIVATE edwards_warnings)
 
 add_executable(edwardsd main.cpp)
+edwards_layer(edwardsd server)
 target_link_libraries(edwardsd PRIVATE edwards_server gRPC::grpc++_reflection CLI11::CLI11
                       Threads::Threads edwards_warnings)

@@ -1,6 +1,6 @@
 #include "server/status_text.h"
 
-#include "engine/experiment/scene.h"
+#include "engine/experiment/scene_error.h"
 
 namespace edwards::server {
 

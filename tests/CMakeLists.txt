@@ -38,7 +38,7 @@ set_tests_properties(cli.campaign PROPERTIES LABELS "cli;integration" TIMEOUT 30
 # Integration tests: the real edwardsd (build/bin) on free loopback ports, driven over gRPC.
 file(GLOB EDWARDS_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cpp)
 add_executable(edwards_integration_tests ${EDWARDS_INTEGRATION_TESTS})
-target_link_libraries(edwards_integration_tests PRIVATE edwards_server edwards_proto edwards_storage
+target_link_libraries(edwards_integration_tests PRIVATE edwards_server edwards_engine edwards_proto edwards_storage
                       PkgConfig::HTTPLIB GTest::gtest_main edwards_warnings)
 target_compile_definitions(edwards_integration_tests PRIVATE
                            EDWARDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -66,3 +66,8 @@ else()
   message(WARNING "python3-grpcio is missing (scripts/setup installs it): the python_client "
                   "test is not registered")
 endif()
+
+# The layering the build enforces (cmake/layers.cmake), probed with the compiler.
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check.sh ${CMAKE_CXX_COMPILER}
+                             ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers PROPERTIES LABELS unit)

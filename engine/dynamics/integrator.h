@@ -4,9 +4,10 @@
 #include <span>
 #include <vector>
 
-#include "engine/experiment/scene.h"
-
 namespace edwards {
+
+// The two integrators of the engine (scene key `integrator`: "gear6", "verlet").
+enum class IntegratorKind { kGear6, kVerlet };
 
 // State of all moving coordinates in the scaled-derivative form of Gear's method:
 // r[k][c] = q_c^(k) dt^k / k!, k = 0..5, for coordinates c = 0..3n-1 laid out as all x, then

@@ -64,7 +64,10 @@ inline constexpr int kMaxThreads = 64;
 struct WorldConfig {
   ContactMaterial material;
   double density = 1.0;  // areal, kg/m^2
-  double time_step = 5e-5;
+  // Gear6 at 1e-5 s: stable for the paper's material (its damping limit is 1.67e-5 s; at the
+  // paper's 5e-5 s gear6 is unstable, docs/convergence.md). Every default of a scene is taken
+  // from here and from ContactMaterial.
+  double time_step = 1e-5;
   IntegratorKind integrator = IntegratorKind::kGear6;
   // Fat-box margin of the broad phase as a fraction of the smallest circumradius.
   double broad_phase_margin_fraction = 0.1;

@@ -10,27 +10,12 @@
 #include <utility>
 #include <vector>
 
+#include "engine/dynamics/world.h"
+#include "engine/experiment/scene_error.h"
+#include "engine/experiment/strict_json.h"
 #include "engine/geometry/vec2.h"
 
 namespace edwards {
-
-// `text` with control characters written as \xNN.
-std::string escape_control_characters(std::string_view text);
-
-// A problem in a scene, naming the offending key by its JSON path ("protocol.pulse_accel",
-// "grains[1].circumradius"). Every input error of the engine is one of these.
-class SceneError : public std::runtime_error {
- public:
-  // what() is a C string, which a key holding NUL (JSON allows "\u0000") would cut short: its
-  // control characters are escaped there; field() is the key as it is.
-  SceneError(std::string field, const std::string& message)
-      : std::runtime_error(escape_control_characters(field + ": " + message)),
-        field_(std::move(field)) {}
-  const std::string& field() const { return field_; }
-
- private:
-  std::string field_;
-};
 
 // Walls left, right and bottom (inner width `width`, floor at y = 0, left wall at x = 0) and
 // an optional lid at y = `height`.
@@ -58,16 +43,16 @@ struct BodySpec {
   double omega = 0.0;
 };
 
+// Defaults are the engine's (ContactMaterial, WorldConfig): one home for each.
 struct MaterialSpec {
-  double young_modulus = 1000.0;  // 2D Young's modulus E, N/m
-  double friction = 0.6;          // Coulomb coefficient mu
-  double damping = 0.5;           // normal dissipation strength gamma
-  double density = 1.0;           // areal density, kg/m^2
+  double young_modulus = ContactMaterial{}.young_modulus;  // 2D Young's modulus E, N/m
+  double friction = ContactMaterial{}.friction;            // Coulomb coefficient mu
+  double damping = ContactMaterial{}.damping;              // normal dissipation strength gamma
+  double density = WorldConfig{}.density;                  // areal density, kg/m^2
 };
 
 enum class ProtocolKind { kNone, kNegativeG, kRotatingG };
 enum class SettleMode { kFixed, kAdaptive };
-enum class IntegratorKind { kGear6, kVerlet };
 
 // The names these values have in a scene file ("negative_g", "adaptive", "gear6").
 std::string_view protocol_kind_name(ProtocolKind kind);
@@ -120,14 +105,14 @@ struct Scene {
   std::vector<GrainGroup> grains;
   std::vector<BodySpec> bodies;
   MaterialSpec material;
-  double time_step = 1e-5;  // gear6 at the paper's 5e-5 is unstable (docs/convergence.md)
-  IntegratorKind integrator = IntegratorKind::kGear6;
+  double time_step = WorldConfig{}.time_step;
+  IntegratorKind integrator = WorldConfig{}.integrator;
   Vec2 gravity{0.0, -9.81};
   ProtocolSpec protocol;
   MeasureSpec measure;
   int checkpoint_every = 10;
   // Threads sharing each step of this scene's world: the same results for every count.
-  int threads = 1;
+  int threads = WorldConfig{}.threads;
   nlohmann::json source;  // the scene as given, stored with every run
 };
 
@@ -139,17 +124,14 @@ Scene parse_scene(const nlohmann::json& j);
 // 5); throws SceneError naming "seed" for anything else.
 std::uint64_t scene_seed(const nlohmann::json& j);
 
-// Reads a scene file: JSON syntax errors become SceneError with field "" and the position.
+// Reads a scene file (strict_json::load_json_file), then parse_scene.
 Scene load_scene_file(const std::string& path);
-// The JSON of a scene or sweep file, read as strictly as load_scene_file reads it (size limit,
-// duplicate keys refused, errors as SceneError with field ""), not yet validated.
-nlohmann::json load_json_file(const std::string& path);
 
 // Upper limit on total_grain_count; larger scenes are refused.
 inline constexpr int kMaxSceneGrains = 1'000'000;
 
 // Upper limit on the size of a scene file.
-inline constexpr std::size_t kMaxSceneFileBytes = std::size_t{16} << 20;
+inline constexpr std::size_t kMaxSceneFileBytes = strict_json::kMaxFileBytes;
 
 // Number of grains the scene will have: bodies plus the grains of every group.
 int total_grain_count(const Scene& scene);

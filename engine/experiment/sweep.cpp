@@ -3,11 +3,13 @@
 #include <string>
 
 #include "engine/experiment/scene.h"
+#include "engine/experiment/strict_json.h"
 
 namespace edwards {
 namespace {
 
 using nlohmann::json;
+using strict_json::fail;
 
 std::vector<std::string> split_path(const std::string& key) {
   std::vector<std::string> parts;
@@ -15,7 +17,7 @@ std::vector<std::string> split_path(const std::string& key) {
   while (true) {
     const std::size_t dot = key.find('.', start);
     parts.push_back(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-    if (parts.back().empty()) throw SceneError("sweep." + key, "empty segment in the key");
+    if (parts.back().empty()) fail("sweep." + key, "empty segment in the key");
     if (dot == std::string::npos) return parts;
     start = dot + 1;
   }
@@ -27,7 +29,7 @@ json& member(json& scene, const std::string& key) {
   json* node = &scene;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     if (!node->is_object() || !node->contains(parts[i]) || !(*node)[parts[i]].is_object()) {
-      throw SceneError("sweep." + key, "base has no object '" + parts[i] + "' on this path");
+      fail("sweep." + key, "base has no object '" + parts[i] + "' on this path");
     }
     node = &(*node)[parts[i]];
   }
@@ -41,27 +43,19 @@ std::string value_text(const json& v) { return v.is_string() ? v.get<std::string
 bool is_sweep(const json& j) { return j.is_object() && j.contains("base") && j.contains("sweep"); }
 
 std::vector<json> expand_sweep(const json& sweep_file) {
-  if (!sweep_file.is_object()) throw SceneError("", "a sweep file is a JSON object");
-  for (const auto& [key, value] : sweep_file.items()) {
-    if (key != "base" && key != "sweep") throw SceneError(key, "unknown key in a sweep file");
-  }
-  if (!sweep_file.contains("base") || !sweep_file["base"].is_object()) {
-    throw SceneError("base", "must be a scene object");
-  }
-  if (!sweep_file.contains("sweep") || !sweep_file["sweep"].is_object() ||
-      sweep_file["sweep"].empty()) {
-    throw SceneError("sweep", "must be an object of KEY: [values]");
-  }
-  const json& base = sweep_file["base"];
-  const json& sweep = sweep_file["sweep"];
+  // Read by the scene's strict reader: the same checks and messages, paths from the root.
+  const strict_json::Object file(sweep_file, "");
+  file.allow_only({"base", "sweep"});
+  const json& base = strict_json::Object(file.at("base"), "base").json_value();
+  const json& sweep = strict_json::Object(file.at("sweep"), "sweep").json_value();
+  if (sweep.empty()) fail("sweep", "must be an object of KEY: [values], not empty");
   std::size_t total = 1;
   for (const auto& [key, values] : sweep.items()) {
-    if (!values.is_array() || values.empty()) {
-      throw SceneError("sweep." + key, "must be a non-empty array of values");
-    }
+    strict_json::require_array(values, "sweep." + key);
+    if (values.empty()) fail("sweep." + key, "must be a non-empty array of values");
     total *= values.size();
     if (total > kMaxSweepScenes) {
-      throw SceneError("sweep", "more than " + std::to_string(kMaxSweepScenes) + " scenes");
+      fail("sweep", "more than " + std::to_string(kMaxSweepScenes) + " scenes");
     }
   }
   const std::string base_name =

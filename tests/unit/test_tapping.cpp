@@ -41,6 +41,7 @@ TEST(Measurement, StressOfAStaticStackIsMinusWeightTimesHeights) {
   // floor carries 2 m g at y = 0); S_xx, S_xy vanish at rest.
   WorldConfig c;
   c.integrator = IntegratorKind::kVerlet;
+  c.time_step = 5e-5;  // 100000 steps: 5 s, time to come to rest
   World w(c);
   w.add_wall({-1.0, -0.05}, {1.0, 0.0});
   const double r = 0.01;
