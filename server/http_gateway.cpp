@@ -12,6 +12,7 @@
 #include "proto/metadata_text.h"
 #include "proto/tap_convert.h"
 #include "server/string_stream.h"
+#include "server/ui_assets.h"
 #include "server/utf8.h"
 
 namespace edwards::server {
@@ -198,6 +199,30 @@ bool int_param(const httplib::Request& req, httplib::Response& res, const std::s
 
 constexpr std::size_t kHttpThreads = 64;
 
+// The page's own files only: no script, style, font or connection elsewhere (no network at run
+// time), no inline script, no framing.
+constexpr const char* kPagePolicy =
+    "default-src 'none'; script-src 'self'; style-src 'self'; connect-src 'self'; "
+    "img-src 'self' data:; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
+
+// A file of the page (server/ui/, compiled in). Browsers revalidate each use (no-cache) with its
+// ETag, so a new edwardsd's page is never mixed with an old one's files; 304 when unchanged.
+void send_asset(const httplib::Request& req, httplib::Response& res, const UiAsset& asset) {
+  res.set_header("ETag", asset.etag);
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  if (std::string_view(asset.content_type).starts_with("text/html")) {
+    res.set_header("Content-Security-Policy", kPagePolicy);
+    res.set_header("Referrer-Policy", "no-referrer");
+  }
+  if (req.get_header_value("If-None-Match") == asset.etag) {
+    res.status = 304;
+    return;
+  }
+  const std::string_view body = asset.body();
+  res.set_content(body.data(), body.size(), asset.content_type);
+}
+
 }  // namespace
 
 HttpGateway::HttpGateway(std::shared_ptr<grpc::Channel> channel, std::size_t max_body_bytes,
@@ -336,6 +361,19 @@ void HttpGateway::add_routes() {
 
   http_->Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
     res.set_content(metrics_(), "text/plain; version=0.0.4");
+  });
+
+  // The page (server/ui/): at / and /ui/, its files under /ui/.
+  http_->Get("/", [](const httplib::Request& req, httplib::Response& res) {
+    send_asset(req, res, *find_ui_asset("/ui/index.html"));
+  });
+  http_->Get(R"(/ui/[\s\S]*)", [](const httplib::Request& req, httplib::Response& res) {
+    const UiAsset* asset = find_ui_asset(req.path == "/ui/" ? "/ui/index.html" : req.path);
+    if (asset == nullptr) {
+      return send_error(res, grpc::StatusCode::NOT_FOUND,
+                        req.method + " " + req.path + ": no such path");
+    }
+    send_asset(req, res, *asset);
   });
 
   post("/v1/jobs",
