@@ -66,3 +66,11 @@ else()
   message(WARNING "python3-grpcio is missing (scripts/setup installs it): the python_client "
                   "test is not registered")
 endif()
+
+# The page of edwardsd in Debian's headless Chromium (tests/browser/page_test.py): exit 77,
+# skipped, where there is no /usr/bin/chromium (scripts/setup installs it) or it cannot start.
+add_test(NAME browser.page
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/page_test.py
+                 ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-output/browser)
+set_tests_properties(browser.page PROPERTIES LABELS "integration;browser" TIMEOUT 600
+                     SKIP_RETURN_CODE 77)
