@@ -314,8 +314,8 @@ function drawAnalysis(doc) {
     qt.push([s.q_curve.v, s.q_curve.q]);
     q.series.push({ label: "Q job " + jobOf(s.name), ...dotsOnly(c), spanGaps: true });
     const [v0, v1] = s.overlap.v_range;
-    const line = (v) => s.overlap.slope * v + s.overlap.intercept;
-    qt.push([[v0, v1], [line(v0), line(v1)]]);
+    const fitted = (v) => s.overlap.slope * v + s.overlap.intercept;
+    qt.push([[v0, v1], [fitted(v0), fitted(v1)]]);
     q.series.push({ label: "fit", ...line(c, 2), spanGaps: true });
   }
   chart("qlines", $("qlines"), q, qt);

@@ -290,6 +290,18 @@ def run(bin_dir, source_dir, out_dir, tmp):
         # The analysis charts, once both jobs have 50 taps: densities, Q-lines, beta(phi).
         page.wait("['density','qlines','beta'].every(id => "
                   "document.querySelector('#' + id + ' canvas'))", "the analysis charts", 240)
+        # Each chart's every series has its colour and data (a fitted Q-line is two points).
+        charts = json.loads(page.eval(
+            "JSON.stringify(Object.entries(state.charts).map(([k, c]) => [k, c.series.slice(1)"
+            ".map((s, i) => [s.label, s.stroke(c, i + 1), c.data[i + 1].filter(v => v != null)"
+            ".length])]))"))
+        if sorted(k for k, _ in charts) != ["beta", "density", "qlines", "trace"]:
+            raise Failure(f"charts: {charts}")
+        for key, series in charts:
+            for label, stroke, points in series:
+                if not stroke or points < (2 if label == "fit" else 1):
+                    raise Failure(f"chart {key}, series {label}: colour {stroke}, {points} points")
+        log("charts:", ", ".join(f"{k} ({len(s)} series)" for k, s in charts))
         note = page.eval("document.getElementById('analysis-note').textContent")
         if "reference job" not in note:
             raise Failure("analysis note: " + note)
