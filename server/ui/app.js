@@ -174,7 +174,7 @@ function toggle(id, on) {
   renderReference();
   drawTrace();
   state.analysisKey = "";
-  pollAnalysis();
+  pollJobs(); // the new job's taps now, not at the next tick
 }
 
 // ---- the chosen set, in the address (#jobs=1,2&reference=1&discard=0) ---------------------
@@ -215,6 +215,7 @@ async function pollTaps() {
     const after = s.taps.length ? s.taps[s.taps.length - 1] : 0;
     const r = await api(`/v1/jobs/${encodeURIComponent(id)}/taps` + (after ? `?page_token=${after}` : ""));
     for (const t of r.taps) {
+      if (s.taps.length && t.tap <= s.taps[s.taps.length - 1]) continue; // held already
       const n = s.taps.length + 1;
       s.taps.push(t.tap);
       s.phi.push(t.phi);
@@ -387,7 +388,25 @@ async function pollAnalysis() {
 
 // ---- the loop -----------------------------------------------------------------------------
 
-async function pollJobs() {
+// One poll at a time: a click (cancel, a label) during one asks for another after it, so that
+// two polls never fetch the same new taps twice.
+let polling = null;
+let pollAgain = false;
+function pollJobs() {
+  if (polling) {
+    pollAgain = true;
+    return polling;
+  }
+  polling = (async () => {
+    do {
+      pollAgain = false;
+      await pollOnce();
+    } while (pollAgain);
+  })().finally(() => { polling = null; });
+  return polling;
+}
+
+async function pollOnce() {
   try {
     state.jobs = await listJobs();
     $("server-status").textContent = "updated " + new Date().toLocaleTimeString();

@@ -340,7 +340,10 @@ def run(bin_dir, source_dir, out_dir, tmp):
                   ".includes('SUCCEEDED')", "job 1 to end", 240)
         # Every stored tap of both ended jobs is in the trace.
         stored = sum(len(server.request(f"/v1/jobs/{j}/taps")["taps"]) for j in (id1, id2))
-        final = page.wait(f"{taps} == {stored} && {taps}", f"the trace to hold all {stored} taps", 20)
+        try:
+            final = page.wait(f"{taps} == {stored} && {taps}", f"the trace to hold all {stored} taps", 20)
+        except Failure as e:
+            raise Failure(f"{e}: the trace holds {page.eval(taps)}")
         page.drain()
         page.screenshot(os.path.join(out_dir, "page.png"))
         log(f"trace at the end: {final} taps; {page.requests} requests, all to edwardsd")
