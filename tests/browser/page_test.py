@@ -284,6 +284,12 @@ def run(bin_dir, source_dir, out_dir, tmp):
         first = page.wait(f"{taps} > 0 && {taps}", "the first taps in the trace", 120)
         grown = page.wait(f"{taps} > {first} && {taps}", "the trace to grow", 120)
         log(f"trace: {first} taps, then {grown}")
+        # Polls asked for while one runs (here: the label filter changed, three times in a row,
+        # as a quick typist does) must not fetch the same taps twice: checked at the end.
+        for _ in range(4):
+            page.eval("for (let i = 0; i < 3; ++i) document.getElementById('label-filter')"
+                      ".dispatchEvent(new Event('change')); true")
+            time.sleep(0.6)
         page.wait("document.querySelector('#trace canvas') !== null", "the trace's canvas", 10)
         page.screenshot(os.path.join(out_dir, "page-running.png"))
 
