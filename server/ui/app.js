@@ -6,15 +6,24 @@
 const POLL_MS = 2000;
 const ANALYSIS_MS = 10000;
 const MIN_ANALYSIS_TAPS = 50; // GetAnalysis refuses fewer (after discard)
-const COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"];
+const COLORS = [
+  "#1f77b4",
+  "#d62728",
+  "#2ca02c",
+  "#9467bd",
+  "#ff7f0e",
+  "#8c564b",
+  "#e377c2",
+  "#17becf",
+];
 const ENDED = new Set(["SUCCEEDED", "FAILED", "CANCELLED"]);
 
 const $ = (id) => document.getElementById(id);
 const state = {
-  jobs: [],          // the last GET /v1/jobs, all pages
-  chosen: [],        // ids shown in the charts, in the order chosen
+  jobs: [], // the last GET /v1/jobs, all pages
+  chosen: [], // ids shown in the charts, in the order chosen
   series: new Map(), // id -> {taps: [], phi: [], mean: [], lo: [], hi: [], sum, sum2}
-  seen: new Map(),   // id -> {t, taps}: first sight of a running job, for its rate
+  seen: new Map(), // id -> {t, taps}: first sight of a running job, for its rate
   analysisKey: "",
   analysisAt: 0,
   charts: {},
@@ -22,7 +31,9 @@ const state = {
 
 // ---- the API ------------------------------------------------------------------------------
 
-function token() { return sessionStorage.getItem("edwards.token") || ""; }
+function token() {
+  return sessionStorage.getItem("edwards.token") || "";
+}
 
 async function api(path, options = {}) {
   const headers = {};
@@ -30,11 +41,17 @@ async function api(path, options = {}) {
   const res = await fetch(path, { ...options, headers, cache: "no-store" });
   const text = await res.text();
   let body = null;
-  try { body = JSON.parse(text); } catch (e) { body = null; }
+  try {
+    body = JSON.parse(text);
+  } catch (e) {
+    body = null;
+  }
   if (!res.ok) {
     const err = body && body.error ? body.error : { code: res.status, status: "", message: text };
     const e = new Error(err.message || res.statusText);
-    e.code = err.code; e.status = err.status; e.field = err.field;
+    e.code = err.code;
+    e.status = err.status;
+    e.field = err.field;
     throw e;
   }
   return body;
@@ -81,17 +98,19 @@ function eta(job) {
   const first = state.seen.get(job.id);
   if (!first) state.seen.set(job.id, { t: now, taps: job.taps_done });
   if (first && job.taps_done > first.taps) {
-    return duration(left * (now - first.t) / (job.taps_done - first.taps));
+    return duration((left * (now - first.t)) / (job.taps_done - first.taps));
   }
   const start = job.start_time ? Date.parse(job.start_time) / 1000 : NaN;
   if (job.taps_done > 0 && isFinite(start)) {
-    return "≈ " + duration(left * (now - start) / job.taps_done);
+    return "≈ " + duration((left * (now - start)) / job.taps_done);
   }
   return "";
 }
 
 function labelsText(labels) {
-  return Object.entries(labels || {}).map(([k, v]) => (v ? k + "=" + v : k)).join(" ");
+  return Object.entries(labels || {})
+    .map(([k, v]) => (v ? k + "=" + v : k))
+    .join(" ");
 }
 
 function cell(row, text, cls) {
@@ -134,7 +153,13 @@ function renderJobs() {
     row.insertCell().append(bar);
     cell(row, eta(job));
     const s = job.summary;
-    cell(row, s && s.n > 0 ? `${s.mean.toFixed(5)} ± ${((s.mean_ci95.hi - s.mean_ci95.lo) / 2).toFixed(5)}` : "", "num");
+    cell(
+      row,
+      s && s.n > 0
+        ? `${s.mean.toFixed(5)} ± ${((s.mean_ci95.hi - s.mean_ci95.lo) / 2).toFixed(5)}`
+        : "",
+      "num",
+    );
     const act = row.insertCell();
     if (!ENDED.has(job.state)) {
       const b = document.createElement("button");
@@ -150,21 +175,28 @@ async function cancel(job, button) {
   if (!button.dataset.armed) {
     button.dataset.armed = "1";
     button.textContent = "cancel job " + job.id + "?";
-    setTimeout(() => { delete button.dataset.armed; button.textContent = "cancel"; }, 4000);
+    setTimeout(() => {
+      delete button.dataset.armed;
+      button.textContent = "cancel";
+    }, 4000);
     return;
   }
   try {
     await api(`/v1/jobs/${encodeURIComponent(job.id)}:cancel`, { method: "POST" });
     message(`job ${job.id} cancelled`);
   } catch (e) {
-    message(e.code === 401
-      ? `cancel job ${job.id}: this server needs its token (type it in the token field): ${e.message}`
-      : `cancel job ${job.id}: ${e.message}`);
+    message(
+      e.code === 401
+        ? `cancel job ${job.id}: this server needs its token (type it in the token field): ${e.message}`
+        : `cancel job ${job.id}: ${e.message}`,
+    );
   }
   pollJobs();
 }
 
-function message(text) { $("action-message").textContent = text; }
+function message(text) {
+  $("action-message").textContent = text;
+}
 
 function toggle(id, on) {
   state.chosen = state.chosen.filter((x) => x !== id);
@@ -197,7 +229,9 @@ function writeHash() {
 function renderReference() {
   const sel = $("reference");
   if (!state.chosen.includes(state.reference)) state.reference = state.chosen[0] || "";
-  sel.replaceChildren(...state.chosen.map((id) => new Option("job " + id, id, false, id === state.reference)));
+  sel.replaceChildren(
+    ...state.chosen.map((id) => new Option("job " + id, id, false, id === state.reference)),
+  );
 }
 
 // ---- taps: each chosen job's new taps (page_token = the last tap held) ---------------------
@@ -213,7 +247,9 @@ async function pollTaps() {
     const job = state.jobs.find((j) => j.id === id);
     if (job && job.taps_done <= s.taps.length) continue;
     const after = s.taps.length ? s.taps[s.taps.length - 1] : 0;
-    const r = await api(`/v1/jobs/${encodeURIComponent(id)}/taps` + (after ? `?page_token=${after}` : ""));
+    const r = await api(
+      `/v1/jobs/${encodeURIComponent(id)}/taps` + (after ? `?page_token=${after}` : ""),
+    );
     for (const t of r.taps) {
       if (s.taps.length && t.tap <= s.taps[s.taps.length - 1]) continue; // held already
       const n = s.taps.length + 1;
@@ -223,7 +259,7 @@ async function pollTaps() {
       s.sum2 += t.phi * t.phi;
       const m = s.sum / n;
       const sd = n > 1 ? Math.sqrt(Math.max(0, (s.sum2 - n * m * m) / (n - 1))) : NaN;
-      const half = 1.96 * sd / Math.sqrt(n);
+      const half = (1.96 * sd) / Math.sqrt(n);
       s.mean.push(m);
       s.lo.push(n > 1 ? m - half : null);
       s.hi.push(n > 1 ? m + half : null);
@@ -235,14 +271,21 @@ async function pollTaps() {
 
 // ---- charts -------------------------------------------------------------------------------
 
-function width() { return Math.max(320, Math.min(1300, document.body.clientWidth - 20)); }
-function smallWidth() { return Math.max(320, Math.min(440, Math.floor(document.body.clientWidth * 0.32))); }
+function width() {
+  return Math.max(320, Math.min(1300, document.body.clientWidth - 20));
+}
+function smallWidth() {
+  return Math.max(320, Math.min(440, Math.floor(document.body.clientWidth * 0.32)));
+}
 
 // uPlot needs one x array: join(tables) aligns each job's own, leaving nulls between. A chart
 // whose series are the same as before only gets the new data (no flicker, zoom kept).
 function chart(key, el, opts, tables) {
   const data = tables.length ? uPlot.join(tables) : [[]];
-  const signature = JSON.stringify([opts.series.map((s) => s.label), opts.axes.map((a) => a.label)]);
+  const signature = JSON.stringify([
+    opts.series.map((s) => s.label),
+    opts.axes.map((a) => a.label),
+  ]);
   const old = state.charts[key];
   if (old && old.signature === signature) return old.setData(data);
   if (old) old.destroy();
@@ -255,7 +298,11 @@ function chart(key, el, opts, tables) {
 const ticks = (u, vals) => vals.map((v) => String(Number(v.toPrecision(4))));
 
 const line = (stroke, width) => ({ stroke, width, points: { show: false } });
-const dotsOnly = (stroke) => ({ stroke, paths: () => null, points: { show: true, size: 4, fill: stroke } });
+const dotsOnly = (stroke) => ({
+  stroke,
+  paths: () => null,
+  points: { show: true, size: 4, fill: stroke },
+});
 
 function drawTrace() {
   const tables = [];
@@ -274,18 +321,27 @@ function drawTrace() {
   }
   $("trace-note").textContent = state.chosen.length ? `(${taps} taps)` : "(tick jobs to show)";
   $("trace").dataset.taps = String(taps);
-  chart("trace", $("trace"), {
-    width: width(), height: 320, series,
-    scales: { x: { time: false } },
-    axes: [{ label: "tap" }, { label: "φ (area fraction)", size: 70 }],
-    legend: { show: tables.length > 0, live: false },
-  }, tables);
+  chart(
+    "trace",
+    $("trace"),
+    {
+      width: width(),
+      height: 320,
+      series,
+      scales: { x: { time: false } },
+      axes: [{ label: "tap" }, { label: "φ (area fraction)", size: 70 }],
+      legend: { show: tables.length > 0, live: false },
+    },
+    tables,
+  );
 }
 
 function analysisUrl() {
   const discard = Math.max(0, Math.floor(Number($("discard").value) || 0));
-  return `/v1/analysis?jobs=${state.chosen.map(encodeURIComponent).join(",")}` +
-    `&reference=${encodeURIComponent(state.reference)}&curves=true&discard=${discard}`;
+  return (
+    `/v1/analysis?jobs=${state.chosen.map(encodeURIComponent).join(",")}` +
+    `&reference=${encodeURIComponent(state.reference)}&curves=true&discard=${discard}`
+  );
 }
 
 // The series of an analysis document by job: its name is the job's id or "jobs/ID".
@@ -293,9 +349,15 @@ const jobOf = (name) => String(name).replace(/^jobs\//, "");
 
 function drawAnalysis(doc) {
   const opts = (label, ylabel) => ({
-    width: smallWidth(), height: 280, scales: { x: { time: false } },
-    axes: [{ label, size: 50, values: ticks }, { label: ylabel, size: 70, values: ticks }],
-    series: [{ label }], legend: { live: false },
+    width: smallWidth(),
+    height: 280,
+    scales: { x: { time: false } },
+    axes: [
+      { label, size: 50, values: ticks },
+      { label: ylabel, size: 70, values: ticks },
+    ],
+    series: [{ label }],
+    legend: { live: false },
   });
   // Densities
   const d = opts("φ", "P(φ)");
@@ -303,7 +365,11 @@ function drawAnalysis(doc) {
   for (const s of doc.series) {
     if (!s.density) continue;
     dt.push([s.density.phi, s.density.pdf]);
-    d.series.push({ label: "job " + jobOf(s.name), ...line(color(jobOf(s.name)), 2), spanGaps: true });
+    d.series.push({
+      label: "job " + jobOf(s.name),
+      ...line(color(jobOf(s.name)), 2),
+      spanGaps: true,
+    });
   }
   chart("density", $("density"), d, dt);
   // Q-lines: the measured Q(V) and its fitted line over the fitted range
@@ -316,7 +382,10 @@ function drawAnalysis(doc) {
     q.series.push({ label: "Q job " + jobOf(s.name), ...dotsOnly(c), spanGaps: true });
     const [v0, v1] = s.overlap.v_range;
     const fitted = (v) => s.overlap.slope * v + s.overlap.intercept;
-    qt.push([[v0, v1], [fitted(v0), fitted(v1)]]);
+    qt.push([
+      [v0, v1],
+      [fitted(v0), fitted(v1)],
+    ]);
     q.series.push({ label: "fit", ...line(c, 2), spanGaps: true });
   }
   chart("qlines", $("qlines"), q, qt);
@@ -325,25 +394,40 @@ function drawAnalysis(doc) {
   const beta0 = iq ? iq.beta0 : 0;
   const pts = doc.series.map((s) => [s.phi_mean, s.beta_rel + beta0]);
   const b = opts("φ̄", iq ? "β (1/m²)" : "β − β_ref (1/m²)");
-  const padded = (u, lo, hi) => { const d = (hi - lo) * 0.1 || Math.abs(hi) * 0.01 || 1; return [lo - d, hi + d]; };
+  const padded = (u, lo, hi) => {
+    const d = (hi - lo) * 0.1 || Math.abs(hi) * 0.01 || 1;
+    return [lo - d, hi + d];
+  };
   b.scales = { x: { time: false, range: padded }, y: { range: padded } };
   const bt = doc.series.map((s, i) => [[pts[i][0]], [pts[i][1]]]);
   for (const s of doc.series) {
     const c = color(jobOf(s.name));
-    b.series.push({ label: "job " + jobOf(s.name), stroke: c, paths: () => null, points: { show: true, size: 9, fill: c } });
+    b.series.push({
+      label: "job " + jobOf(s.name),
+      stroke: c,
+      paths: () => null,
+      points: { show: true, size: 9, fill: c },
+    });
   }
-  $("beta-note").textContent = iq ? "" : "β(φ̄): no ideal-quadron fit, so β − β_ref is drawn" +
-    (doc.ideal_quadron_error ? ` (${doc.ideal_quadron_error})` : "");
+  $("beta-note").textContent = iq
+    ? ""
+    : "β(φ̄): no ideal-quadron fit, so β − β_ref is drawn" +
+      (doc.ideal_quadron_error ? ` (${doc.ideal_quadron_error})` : "");
   if (iq && pts.length) {
     const inv = 1 / iq.phi_rlp - 1 / iq.phi_rcp;
     const L = (x) => (Math.abs(x) < 1e-3 ? x / 3 : 1 / Math.tanh(x) - 1 / x);
-    const lo = Math.min(...pts.map((p) => p[1])), hi = Math.max(...pts.map((p) => p[1]));
+    const lo = Math.min(...pts.map((p) => p[1])),
+      hi = Math.max(...pts.map((p) => p[1]));
     const pad = Math.max(0.2 * (hi - lo), 0.05 * Math.abs(hi) + 1);
-    const bx = [], by = [];
+    const bx = [],
+      by = [];
     for (let i = 0; i <= 60; ++i) {
       const beta = lo - pad + (i / 60) * (hi - lo + 2 * pad);
-      const phi = 1 / (1 / iq.phi_rlp - inv * L(beta * inv / iq.nz_over_vg));
-      if (isFinite(phi) && phi > 0) { bx.push(phi); by.push(beta); }
+      const phi = 1 / (1 / iq.phi_rlp - inv * L((beta * inv) / iq.nz_over_vg));
+      if (isFinite(phi) && phi > 0) {
+        bx.push(phi);
+        by.push(beta);
+      }
     }
     bt.push([bx, by]);
     b.series.push({ label: "ideal quadron", ...line("#888", 1.5), spanGaps: true });
@@ -354,7 +438,10 @@ function drawAnalysis(doc) {
 function clearAnalysis(note) {
   $("analysis-note").textContent = note;
   for (const key of ["density", "qlines", "beta"]) {
-    if (state.charts[key]) { state.charts[key].destroy(); delete state.charts[key]; }
+    if (state.charts[key]) {
+      state.charts[key].destroy();
+      delete state.charts[key];
+    }
     $(key).replaceChildren();
   }
   $("beta-note").textContent = "";
@@ -368,8 +455,10 @@ async function pollAnalysis() {
   const counts = state.chosen.map((id) => (state.series.get(id) || { taps: [] }).taps.length);
   const short = state.chosen.filter((id, i) => counts[i] - discard < MIN_ANALYSIS_TAPS);
   if (short.length) {
-    return clearAnalysis(`needs ${MIN_ANALYSIS_TAPS} taps after the discarded ${discard} ` +
-      `(job ${short.join(", ")} ${short.length > 1 ? "have" : "has"} fewer)`);
+    return clearAnalysis(
+      `needs ${MIN_ANALYSIS_TAPS} taps after the discarded ${discard} ` +
+        `(job ${short.join(", ")} ${short.length > 1 ? "have" : "has"} fewer)`,
+    );
   }
   const key = analysisUrl() + "|" + counts.join(",");
   if (key === state.analysisKey) return;
@@ -379,7 +468,8 @@ async function pollAnalysis() {
   state.analysisKey = key;
   try {
     const doc = await api(analysisUrl());
-    $("analysis-note").textContent = `${counts.reduce((a, b) => a + b, 0)} taps, reference job ${state.reference}`;
+    $("analysis-note").textContent =
+      `${counts.reduce((a, b) => a + b, 0)} taps, reference job ${state.reference}`;
     drawAnalysis(doc);
   } catch (e) {
     clearAnalysis(`analysis: ${e.message}`);
@@ -402,7 +492,9 @@ function pollJobs() {
       pollAgain = false;
       await pollOnce();
     } while (pollAgain);
-  })().finally(() => { polling = null; });
+  })().finally(() => {
+    polling = null;
+  });
   return polling;
 }
 
@@ -439,8 +531,15 @@ function start() {
   });
   readHash();
   renderReference();
-  $("reference").addEventListener("change", () => { state.reference = $("reference").value; writeHash(); pollAnalysis(); });
-  $("discard").addEventListener("change", () => { writeHash(); pollAnalysis(); });
+  $("reference").addEventListener("change", () => {
+    state.reference = $("reference").value;
+    writeHash();
+    pollAnalysis();
+  });
+  $("discard").addEventListener("change", () => {
+    writeHash();
+    pollAnalysis();
+  });
   $("label-filter").addEventListener("change", pollJobs);
   window.addEventListener("resize", () => {
     for (const [key, c] of Object.entries(state.charts)) {
