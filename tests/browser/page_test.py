@@ -284,6 +284,19 @@ def run(bin_dir, source_dir, out_dir, tmp):
         first = page.wait(f"{taps} > 0 && {taps}", "the first taps in the trace", 120)
         grown = page.wait(f"{taps} > {first} && {taps}", "the trace to grow", 120)
         log(f"trace: {first} taps, then {grown}")
+        # Job 2 (3000 taps) runs: its row has its progress and an ETA.
+        row = json.loads(page.wait(
+            f"(() => {{ const r = document.querySelector('#jobs tr[data-id=\"{id2}\"]');"
+            " const c = [...r.cells].map(c => c.textContent);"
+            " return c[4] === 'RUNNING' && c[7] &&"
+            " JSON.stringify([c, r.querySelector('progress').value]); })()",
+            "job 2 running with an ETA", 30))
+        cells, progress = row
+        if not re.fullmatch(r"(≈ )?[0-9.]+ (s|min|h|d)", cells[7]) or progress <= 0:
+            raise Failure(f"job 2's row: {cells}, progress {progress}")
+        if not re.fullmatch(rf"{progress} / 3000", cells[5]):
+            raise Failure(f"job 2's taps cell {cells[5]!r}, progress {progress}")
+        log(f"job 2: {cells[5]} taps, ETA {cells[7]}")
         # Polls asked for while one runs (here: the label filter changed, three times in a row,
         # as a quick typist does) must not fetch the same taps twice: checked at the end.
         for _ in range(4):
@@ -347,7 +360,8 @@ def run(bin_dir, source_dir, out_dir, tmp):
         # Every stored tap of both ended jobs is in the trace.
         stored = sum(len(server.request(f"/v1/jobs/{j}/taps")["taps"]) for j in (id1, id2))
         try:
-            final = page.wait(f"{taps} == {stored} && {taps}", f"the trace to hold all {stored} taps", 20)
+            final = page.wait(f"{taps} == {stored} && {taps}",
+                              f"the trace to hold all {stored} taps", 20)
         except Failure as e:
             raise Failure(f"{e}: the trace holds {page.eval(taps)}")
         page.drain()
