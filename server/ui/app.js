@@ -462,8 +462,14 @@ async function pollAnalysis() {
   }
   const key = analysisUrl() + "|" + counts.join(",");
   if (key === state.analysisKey) return;
+  // Only more taps: at most every ANALYSIS_MS while some job still runs, at once when the last
+  // has ended (its final taps).
   const sameRequest = state.analysisKey.startsWith(analysisUrl() + "|");
-  if (sameRequest && Date.now() - state.analysisAt < ANALYSIS_MS) return; // only more taps
+  const running = state.chosen.some((id) => {
+    const job = state.jobs.find((j) => j.id === id);
+    return job && !ENDED.has(job.state);
+  });
+  if (sameRequest && running && Date.now() - state.analysisAt < ANALYSIS_MS) return;
   state.analysisAt = Date.now();
   state.analysisKey = key;
   try {

@@ -364,6 +364,13 @@ def run(bin_dir, source_dir, out_dir, tmp):
                               f"the trace to hold all {stored} taps", 20)
         except Failure as e:
             raise Failure(f"{e}: the trace holds {page.eval(taps)}")
+        # Both ended: the analysis is of every tap (no 10 s wait for the last ones).
+        note = "document.getElementById('analysis-note').textContent"
+        try:
+            page.wait(f"{note}.startsWith('{stored} taps')",
+                      f"the analysis of all {stored} taps", 10)
+        except Failure as e:
+            raise Failure(f"{e}: {page.eval(note)!r}")
         page.drain()
         page.screenshot(os.path.join(out_dir, "page.png"))
         log(f"trace at the end: {final} taps; {page.requests} requests, all to edwardsd")
