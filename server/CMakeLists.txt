@@ -16,7 +16,18 @@ target_link_libraries(edwards_jobs PUBLIC edwards_storage edwards_analysis PRIVA
 
 file(GLOB EDWARDS_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM EDWARDS_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${EDWARDS_JOBS_SOURCES})
-add_library(edwards_server STATIC ${EDWARDS_SERVER_SOURCES})
+# The page (GET /, /ui/...): server/ui/ compiled in as byte arrays (embed_ui.cmake).
+file(GLOB_RECURSE EDWARDS_UI_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ui/*)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/ui_assets_data.cpp
+  COMMAND ${CMAKE_COMMAND} -DUI_DIR=${CMAKE_CURRENT_SOURCE_DIR}/ui
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ui_assets_data.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_ui.cmake
+  DEPENDS ${EDWARDS_UI_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_ui.cmake
+  COMMENT "Compiling server/ui/ into edwardsd"
+  VERBATIM)
+add_library(edwards_server STATIC ${EDWARDS_SERVER_SOURCES}
+            ${CMAKE_CURRENT_BINARY_DIR}/ui_assets_data.cpp)
 edwards_layer(edwards_server server)
 target_link_libraries(edwards_server PUBLIC edwards_jobs edwards_proto edwards_proto_convert
                       gRPC::grpc++ PkgConfig::HTTPLIB PRIVATE edwards_warnings)
