@@ -48,6 +48,8 @@ std::string slurm_array_script(const SlurmArray& a) {
     << "# The job array of sweep " << a.job_name << ": " << a.tasks << " tasks, written by edwards "
     << version_string() << " (edwards emit slurm).\n"
     << "#   submit:  sbatch " << a.dir << '/' << kSlurmScriptName << '\n'
+    << "#   one task again (e.g. after scancel):  sbatch --array=I " << a.dir << '/'
+    << kSlurmScriptName << '\n'
     << "#   then:    edwards merge --db SERVER.sqlite " << tasks << "/task-*.sqlite\n"
     << "# Task I writes " << tasks << "/task-I.sqlite; requeued or run again, it resumes it.\n"
     << "#SBATCH --job-name=" << a.job_name << '\n'
@@ -63,11 +65,30 @@ std::string slurm_array_script(const SlurmArray& a) {
     << "#SBATCH --requeue\n";
   if (!a.partition.empty()) s << "#SBATCH --partition=" << a.partition << '\n';
   if (!a.time.empty()) s << "#SBATCH --time=" << a.time << '\n';
+  if (a.signal_margin > 0) s << "#SBATCH --signal=B:USR1@" << a.signal_margin << '\n';
   if (!a.mem.empty()) s << "#SBATCH --mem=" << a.mem << '\n';
-  // exec: Slurm's SIGTERM (time limit, preemption) reaches edwards, which checkpoints.
-  s << "exec " << a.edwards << " task " << a.dir << "/sweep.json"
-    << " --index \"${SLURM_ARRAY_TASK_ID:?is not set: submit this script with sbatch}\""
-    << " --out-dir " << tasks << '\n';
+  // edwards runs as a child, not exec'd, so that the script can requeue the task after it: Slurm
+  // never requeues a task stopped by its time limit (TIMEOUT is final).
+  s << "index=${SLURM_ARRAY_TASK_ID:?is not set: submit this script with sbatch}\n"
+    << a.edwards << " task " << a.dir << "/sweep.json --index \"$index\" --out-dir " << tasks
+    << " &\n"
+    << "task=$!\n"
+    << "# USR1 (--signal, before the time limit; or scancel --batch --signal=USR1): edwards\n"
+    << "# checkpoints, then the task requeues itself and resumes. TERM (scancel, preemption):\n"
+    << "# edwards checkpoints and the task ends.\n"
+    << "requeue=\"\"\n"
+    << "trap 'requeue=yes; kill -TERM \"$task\" 2>/dev/null' USR1\n"
+    << "trap 'kill -TERM \"$task\" 2>/dev/null' TERM INT\n"
+    << "status=0\n"
+    << "wait \"$task\" || status=$?\n"
+    << "# A trapped signal ends wait early (status > 128): wait on until edwards has ended.\n"
+    << "while kill -0 \"$task\" 2>/dev/null; do status=0; wait \"$task\" || status=$?; done\n"
+    << "if [ -n \"$requeue\" ] && [ \"$status\" -ne 0 ]; then\n"
+    << "  echo \"edwards-array: task $index (job $SLURM_JOB_ID) checkpointed before its time "
+       "limit (exit $status); requeueing it\" >&2\n"
+    << "  exec scontrol requeue \"$SLURM_JOB_ID\"\n"
+    << "fi\n"
+    << "exit \"$status\"\n";
   return s.str();
 }
 

@@ -17,7 +17,8 @@ struct SlurmArray {
   std::string partition;  // empty: the cluster's default, as for time and mem
   std::string time;
   std::string mem;
-  int max_parallel = 0;  // tasks at once; 0: no limit
+  int max_parallel = 0;   // tasks at once; 0: no limit
+  int signal_margin = 0;  // seconds before `time` at which Slurm sends USR1; 0: none
 };
 inline constexpr const char* kSlurmScriptName = "edwards-array.sbatch";
 std::string slurm_array_script(const SlurmArray& a);

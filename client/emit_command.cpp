@@ -8,8 +8,10 @@
 #include <functional>
 #include <iterator>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "client/cluster_scripts.h"
 #include "client/commands.h"
@@ -52,6 +54,47 @@ bool kubernetes_object_name(const std::string& s) {
     if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' || c == '.')) return false;
   }
   return s.front() != '-' && s.front() != '.' && s.back() != '-' && s.back() != '.';
+}
+
+// A Slurm time limit in seconds: "M", "M:S", "H:M:S", "D-H", "D-H:M", "D-H:M:S"; 0 for
+// "UNLIMITED" or "INFINITE"; nullopt for anything else.
+std::optional<long> slurm_seconds(const std::string& text) {
+  if (text == "UNLIMITED" || text == "INFINITE" || text == "unlimited" || text == "infinite") {
+    return 0;
+  }
+  long days = -1;
+  std::string rest = text;
+  if (const auto dash = text.find('-'); dash != std::string::npos) {
+    const std::string d = text.substr(0, dash);
+    if (d.empty() || d.size() > 6 || d.find_first_not_of("0123456789") != std::string::npos) {
+      return std::nullopt;
+    }
+    days = std::stol(d);
+    rest = text.substr(dash + 1);
+  }
+  std::vector<long> parts;
+  std::size_t start = 0;
+  while (true) {
+    const auto colon = rest.find(':', start);
+    const std::string part = rest.substr(start, colon == std::string::npos ? colon : colon - start);
+    if (part.empty() || part.size() > 9 ||
+        part.find_first_not_of("0123456789") != std::string::npos) {
+      return std::nullopt;
+    }
+    parts.push_back(std::stol(part));
+    if (colon == std::string::npos) break;
+    start = colon + 1;
+  }
+  if (parts.size() > 3) return std::nullopt;
+  if (days >= 0) {  // D-H, D-H:M, D-H:M:S
+    long s = days * 86400 + parts[0] * 3600;
+    if (parts.size() > 1) s += parts[1] * 60;
+    if (parts.size() > 2) s += parts[2];
+    return s;
+  }
+  if (parts.size() == 1) return parts[0] * 60;             // M
+  if (parts.size() == 2) return parts[0] * 60 + parts[1];  // M:S
+  return parts[0] * 3600 + parts[1] * 60 + parts[2];       // H:M:S
 }
 
 std::string read_bytes(const std::string& path) {
@@ -125,6 +168,7 @@ struct SlurmArgs {
   std::string time;
   std::string mem;
   int max_parallel = 0;
+  int requeue_margin = 120;
   std::string edwards;
 };
 
@@ -132,6 +176,25 @@ void emit_slurm(const SlurmArgs& args) {
   check_plain("--partition", args.partition);
   check_plain("--time", args.time);
   check_plain("--mem", args.mem);
+  // With a time limit, Slurm signals each task requeue_margin seconds before it (--signal): the
+  // task checkpoints and requeues itself instead of ending as TIMEOUT.
+  int signal_margin = 0;
+  if (!args.time.empty()) {
+    const std::optional<long> limit = slurm_seconds(args.time);
+    if (!limit) {
+      throw EmitError{"--time '" + args.time +
+                      "' is not a Slurm time limit (MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM, "
+                      "D-HH:MM:SS or UNLIMITED)"};
+    }
+    if (*limit > 0 && args.requeue_margin > 0) {
+      if (args.requeue_margin >= *limit) {
+        throw EmitError{"--requeue-margin " + std::to_string(args.requeue_margin) +
+                        " s is not shorter than --time " + args.time + " (" +
+                        std::to_string(*limit) + " s): give a smaller one, or 0 for none"};
+      }
+      signal_margin = args.requeue_margin;
+    }
+  }
   check_plain("--dir", fs::absolute(args.dir).string());
   // Default: this edwards, which a cluster's shared file system shows to every node.
   const std::string edwards =
@@ -151,6 +214,7 @@ void emit_slurm(const SlurmArgs& args) {
   a.time = args.time;
   a.mem = args.mem;
   a.max_parallel = args.max_parallel;
+  a.signal_margin = signal_margin;
   const fs::path script = dir / kSlurmScriptName;
   write_file(script, slurm_array_script(a));
   fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
@@ -227,6 +291,13 @@ void add_emit_command(CLI::App& app) {
   slurm->add_option("--mem", s->mem, "#SBATCH --mem per task, e.g. 2G");
   slurm->add_option("--max-parallel", s->max_parallel, "Tasks running at once (--array=...%K)")
       ->check(CLI::PositiveNumber);
+  slurm
+      ->add_option("--requeue-margin", s->requeue_margin,
+                   "With --time: seconds before the limit at which a task checkpoints and "
+                   "requeues itself (#SBATCH --signal=B:USR1@S; Slurm may signal up to 60 s "
+                   "earlier); 0: none")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   slurm->add_option("--edwards", s->edwards,
                     "edwards binary on the compute nodes (default: this one's absolute path)");
   slurm->callback([s] { throw CLI::RuntimeError(guarded([&] { emit_slurm(*s); })); });

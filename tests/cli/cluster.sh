@@ -12,7 +12,8 @@ work=$(mktemp -d)
 pid=""
 cleanup() {
   if [ -n "$pid" ]; then kill -9 "$pid" 2>/dev/null || true; fi
-  jobs -p | xargs -r kill -9 2>/dev/null || true
+  local p  # the background scripts and their edwards children
+  for p in $(jobs -p); do kill -9 $(ps -o pid= --ppid "$p") "$p" 2>/dev/null || true; done
   rm -rf "$work"
 }
 trap cleanup EXIT
@@ -31,7 +32,8 @@ expect_error() {  # EXIT_CODE PATTERN COMMAND...: fails with that code and one l
 }
 
 taps_in() {  # RUN.sqlite: number of stored taps (0 while the file is being made)
-  sqlite3 -cmd '.timeout 2000' "$1" 'select count(*) from taps' 2>/dev/null || echo 0
+  # -readonly: never create the file (edwards would take an empty one for a start killed at once)
+  sqlite3 -readonly -cmd '.timeout 2000' "$1" 'select count(*) from taps' 2>/dev/null || echo 0
 }
 
 # 30 grains in a 0.1 m box, 1 s taps (a tenth of a second each), 20 taps. Three sweep points,
@@ -72,8 +74,21 @@ for line in '#SBATCH --array=0-2%2' '#SBATCH --cpus-per-task=1' '#SBATCH --job-n
   '#SBATCH --partition=short'; do
   grep -qxF -- "$line" "$script" || fail "no line '$line' in: $(cat "$script")"
 done
-grep -q "task $here/array/sweep.json --index \"\${SLURM_ARRAY_TASK_ID" "$script" ||
+grep -qxF 'index=${SLURM_ARRAY_TASK_ID:?is not set: submit this script with sbatch}' "$script" &&
+  grep -qF "task $here/array/sweep.json --index \"\$index\" --out-dir $here/array/tasks &" "$script" ||
   fail "the script does not run edwards task: $(cat "$script")"
+# With --time, Slurm signals the task --requeue-margin seconds before the limit (default 120).
+grep -qxF '#SBATCH --signal=B:USR1@120' "$script" || fail "no --signal line: $(cat "$script")"
+e emit slurm sweep.json --dir array --max-parallel 2 --time 2-0 --requeue-margin 0 > /dev/null ||
+  fail "emit slurm --requeue-margin 0"
+! grep -q '^#SBATCH --signal' "$script" || fail "--requeue-margin 0 still signals: $(cat "$script")"
+e emit slurm sweep.json --dir array --max-parallel 2 > /dev/null || fail "emit without --time"
+! grep -q '^#SBATCH --signal' "$script" || fail "a --signal line without --time: $(cat "$script")"
+expect_error 2 "\-\-requeue-margin 120 s is not shorter than \-\-time 2:00 (120 s)" \
+  e emit slurm sweep.json --dir array --time 2:00
+expect_error 2 "\-\-time '1h' is not a Slurm time limit" e emit slurm sweep.json --dir array --time 1h
+e emit slurm sweep.json --dir array --max-parallel 2 --time 00:10:00 --mem 1G --partition short \
+  > /dev/null || fail "emit slurm again"
 cmp sweep.json array/sweep.json || fail "array/sweep.json is not a copy of the sweep"
 [ -d array/logs ] && [ -d array/tasks ] || fail "no logs/ or tasks/ directory"
 e emit slurm sweep.json --dir array --max-parallel 2 > /dev/null || fail "emit again into the same dir"
@@ -114,7 +129,8 @@ for _ in $(seq 1 1200); do
   [ "$(taps_in array/tasks/task-1.sqlite)" -ge 3 ] && break
   sleep 0.1
 done
-kill -9 $p1 2>/dev/null || true  # dead already: the status check below says so
+# The script runs edwards as its child: kill both, as Slurm kills a job's processes.
+kill -9 $p1 $(ps -o pid= --ppid $p1) 2>/dev/null || true  # dead already: the check below says so
 wait $p1 2>/dev/null || true
 [ "$(sqlite3 array/tasks/task-1.sqlite 'select status from run')" = running ] ||
   fail "task 1 was not killed mid-run: $(cat task1.log)"
