@@ -100,7 +100,7 @@ std::string kubernetes_indexed_job(const IndexedJob& j) {
     << "#   apply:  kubectl apply -f " << kKubernetesManifestName << '\n'
     << "# Pod I runs task I (JOB_COMPLETION_INDEX, set by Kubernetes) into\n"
     << "# /data/tasks/task-I.sqlite on the claim " << j.storage_claim
-    << "; restarted, it resumes that file.\n"
+    << "; a pod that replaces a failed one resumes that file.\n"
     << "# Then copy /data/tasks out and: edwards merge --db SERVER.sqlite tasks/task-*.sqlite\n"
     << "apiVersion: v1\n"
     << "kind: ConfigMap\n"
@@ -121,14 +121,29 @@ std::string kubernetes_indexed_job(const IndexedJob& j) {
     << "  completionMode: Indexed\n"
     << "  completions: " << j.tasks << '\n'
     << "  parallelism: " << j.parallelism << '\n'
-    << "  backoffLimit: " << j.backoff_limit << '\n'
+    << "  # A failed pod is replaced by one that resumes its task file, at most\n"
+    << "  # backoffLimitPerIndex times per index; exit 2 (bad input) and 3 (simulation error)\n"
+    << "  # would recur: they fail the index at once. Evicted or preempted pods do not count.\n"
+    << "  backoffLimitPerIndex: " << j.backoff_limit_per_index << '\n';
+  if (j.backoff_limit >= 0) s << "  backoffLimit: " << j.backoff_limit << '\n';
+  s << "  podFailurePolicy:\n"
+    << "    rules:\n"
+    << "      - action: FailIndex\n"
+    << "        onExitCodes:\n"
+    << "          containerName: task\n"
+    << "          operator: In\n"
+    << "          values: [2, 3]\n"
+    << "      - action: Ignore\n"
+    << "        onPodConditions:\n"
+    << "          - type: DisruptionTarget\n"
+    << "            status: \"True\"\n"
     << "  template:\n"
     << "    metadata:\n"
     << "      labels:\n"
     << "        app.kubernetes.io/name: edwards\n"
     << "    spec:\n"
-    // A failed container restarts in its pod and resumes its task file.
-    << "      restartPolicy: OnFailure\n"
+    // Never: backoffLimitPerIndex and podFailurePolicy require it.
+    << "      restartPolicy: Never\n"
     << "      containers:\n"
     << "        - name: task\n"
     << "          image: " << quoted(j.image) << '\n'

@@ -32,8 +32,9 @@ struct IndexedJob {
   std::string image;
   std::string edwards = "edwards";  // the command in the image
   int parallelism = 1;
-  int backoff_limit = 6;
-  std::string storage_claim;  // PersistentVolumeClaim mounted at /data
+  int backoff_limit_per_index = 3;  // failed pods per index before the index fails
+  int backoff_limit = -1;           // failed pods in all before the Job fails; -1: no limit
+  std::string storage_claim;        // PersistentVolumeClaim mounted at /data
 };
 inline constexpr const char* kKubernetesManifestName = "edwards-indexed-job.yaml";
 std::string kubernetes_indexed_job(const IndexedJob& j);

@@ -233,7 +233,8 @@ struct KubernetesArgs {
   std::string dir;
   std::string image;
   int parallelism = 0;
-  int backoff_limit = 6;
+  int backoff_limit_per_index = 3;
+  int backoff_limit = -1;
   std::string storage_claim = "edwards-data";
   std::string edwards = "edwards";
 };
@@ -261,6 +262,7 @@ void emit_kubernetes(const KubernetesArgs& args) {
   j.image = args.image;
   j.edwards = args.edwards;
   j.parallelism = args.parallelism > 0 ? args.parallelism : static_cast<int>(j.tasks);
+  j.backoff_limit_per_index = args.backoff_limit_per_index;
   j.backoff_limit = args.backoff_limit;
   j.storage_claim = args.storage_claim;
   const fs::path dir = prepare_dir(sweep, args.dir);
@@ -310,9 +312,13 @@ void add_emit_command(CLI::App& app) {
   kube->add_option("--image", k->image, "Container image with edwards")->required();
   kube->add_option("--parallelism", k->parallelism, "Pods at once (default: all tasks)")
       ->check(CLI::PositiveNumber);
-  kube->add_option("--backoff-limit", k->backoff_limit, "Failed pods before the Job fails")
+  kube->add_option("--backoff-limit-per-index", k->backoff_limit_per_index,
+                   "Failed pods of one task before that task fails (backoffLimitPerIndex)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  kube->add_option("--backoff-limit", k->backoff_limit,
+                   "Failed pods in all before the whole Job fails (default: no such limit)")
+      ->check(CLI::NonNegativeNumber);
   kube->add_option("--storage-claim", k->storage_claim,
                    "PersistentVolumeClaim mounted at /data (ReadWriteMany for pods on many nodes)")
       ->capture_default_str();

@@ -105,8 +105,15 @@ assert json.loads(config_map["data"]["sweep.json"]) == json.load(open(sys.argv[2
 assert job["apiVersion"] == "batch/v1" and job["kind"] == "Job", job
 spec = job["spec"]
 assert spec["completionMode"] == "Indexed" and spec["completions"] == 3, spec
-assert spec["parallelism"] == 2 and isinstance(spec["backoffLimit"], int), spec
+assert spec["parallelism"] == 2 and spec["backoffLimitPerIndex"] == 3, spec
+assert "backoffLimit" not in spec, spec  # no Job-wide limit unless --backoff-limit
+rules = spec["podFailurePolicy"]["rules"]
+assert rules[0] == {"action": "FailIndex",
+                    "onExitCodes": {"containerName": "task", "operator": "In", "values": [2, 3]}}
+assert rules[1] == {"action": "Ignore",
+                    "onPodConditions": [{"type": "DisruptionTarget", "status": "True"}]}
 pod = spec["template"]["spec"]
+assert pod["restartPolicy"] == "Never", pod
 (container,) = pod["containers"]
 assert container["image"] == "registry.example.org/edwards:test", container
 assert container["command"] == ["edwards", "task", "/sweep/sweep.json", "--out-dir", "/data/tasks"]
