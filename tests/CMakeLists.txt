@@ -35,6 +35,17 @@ endforeach()
 # scripts/campaign drives edwardsd through its whole life: also one of the integration tests.
 set_tests_properties(cli.campaign PROPERTIES LABELS "cli;integration" TIMEOUT 300)
 
+# Cluster tests: scripts in tests/cluster/*.sh start a real scheduler (or a schema validator)
+# here; exit 77 where they cannot (not root, or the packages of scripts/setup missing): skipped.
+file(GLOB EDWARDS_CLUSTER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cluster/*.sh)
+foreach(script ${EDWARDS_CLUSTER_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cluster.${name} COMMAND bash ${script} ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cluster.${name} PROPERTIES LABELS cluster SKIP_RETURN_CODE 77 TIMEOUT 600)
+endforeach()
+# A task longer than its time limit, requeued until it is done: minutes, with the long tests.
+set_tests_properties(cluster.slurm_time_limit PROPERTIES LABELS "cluster;long" TIMEOUT 1800)
+
 # Integration tests: the real edwardsd (build/bin) on free loopback ports, driven over gRPC.
 file(GLOB EDWARDS_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cpp)
 add_executable(edwards_integration_tests ${EDWARDS_INTEGRATION_TESTS})
