@@ -79,7 +79,7 @@ echo "$array"
 
 # Poll until the array and the resubmitted task have ended. Task 0 gets the time-limit signal
 # once it has stored 3 taps; task 1 is cancelled then, and submitted again when it is gone.
-signalled="" released="" cancelled="" again="" max_running=0 throttled="" transcript=""
+signalled="" requeued_at="" released="" cancelled="" again="" max_running=0 throttled="" transcript=""
 deadline=$((SECONDS + 300))
 while :; do
   [ $SECONDS -lt $deadline ] || fail "the jobs did not end in 300 s: $(squeue)"
@@ -105,11 +105,15 @@ while :; do
     scancel_pid=$!
     signalled=yes
   fi
-  if [ -n "$signalled" ] && [ -z "$released" ] && [ "$(state_of 0)" = "PD BeginTime" ]; then
-    # A requeued job waits two minutes before it may start again; skip the wait.
+  if [ -n "$signalled" ] && [ -z "$requeued_at" ] && [ "$(state_of 0)" = "PD BeginTime" ]; then
     transcript+="$(scontrol -o show job "${array}_0" | grep -o 'JobState=[A-Z]* Reason=[A-Za-z]*')"$'\n'
     # Requeued: scancel, if it is still retrying, must not signal the task's next run.
     stop_pid "$scancel_pid"
+    requeued_at=$SECONDS
+  fi
+  # A requeued job waits two minutes before it may start again: cut short here, but only after
+  # 10 s, as a start right after the requeue can fail ("Job credential revoked").
+  if [ -n "$requeued_at" ] && [ -z "$released" ] && [ $((SECONDS - requeued_at)) -ge 10 ]; then
     say scontrol update JobId="${array}_0" StartTime=now
     scontrol update JobId="${array}_0" StartTime=now || fail "scontrol update StartTime"
     released=yes

@@ -4,7 +4,7 @@
 # before the limit (#SBATCH --signal=B:USR1@60); edwards checkpoints, the script requeues the
 # task, and it resumes, as often as needed, until it finishes: COMPLETED, never TIMEOUT. A few
 # minutes: labelled long (ctest -L long). Slurm's two-minute wait before a requeued job may start
-# again is cut short with `scontrol update StartTime=now`.
+# again is cut short with `scontrol update StartTime=now` (10 s after the requeue).
 # Args: BIN_DIR SOURCE_DIR. Exit 77 (skipped) where Slurm cannot run here.
 set -euo pipefail
 bin=$1
@@ -49,13 +49,20 @@ say sbatch --parsable "$script"
 job=$(sbatch --parsable "$script") || fail "sbatch"
 echo "$job"
 deadline=$((SECONDS + 1500))
+requeued_at=""
 while :; do
   [ $SECONDS -lt $deadline ] || fail "the task did not finish in 1500 s: $(squeue)"
   state=$(scontrol -o show job "${job}_0" | grep -o 'JobState=[A-Z_]* Reason=[A-Za-z]*')
   case "$state" in
   "JobState=PENDING Reason=BeginTime")
-    echo "$(date +%T) ${job}_0 $state: scontrol update JobId=${job}_0 StartTime=now"
-    scontrol update JobId="${job}_0" StartTime=now || fail "scontrol update"
+    # Not at once: a start right after the requeue can fail ("Job credential revoked").
+    if [ -z "$requeued_at" ]; then
+      requeued_at=$SECONDS
+    elif [ $((SECONDS - requeued_at)) -ge 10 ]; then
+      echo "$(date +%T) ${job}_0 $state: scontrol update JobId=${job}_0 StartTime=now"
+      scontrol update JobId="${job}_0" StartTime=now || fail "scontrol update"
+      requeued_at=""
+    fi
     ;;
   JobState=COMPLETED*) break ;;
   JobState=PENDING* | JobState=RUNNING* | JobState=CONFIGURING* | JobState=COMPLETING* | \
