@@ -63,6 +63,8 @@ start_slurm() {
   for _ in $(seq 1 100); do [ -S run/munge.socket ] && break; sleep 0.1; done
   [ -S run/munge.socket ] || fail "munged did not start: $(cat log/munged.out)"
 
+  # The daemons bind to the address the host name resolves to (NoInAddrAny for slurmd,
+  # NoCtldInAddrAny for slurmctld), not to 0.0.0.0; every client connects to 127.0.0.1.
   read -r ctld_port slurmd_port < <(free_ports 2)
   host=$(hostname -s)
   cat > slurm.conf << CONF
@@ -70,7 +72,7 @@ ClusterName=edwardstest
 SlurmctldHost=$host(127.0.0.1)
 SlurmctldPort=$ctld_port
 SlurmdPort=$slurmd_port
-CommunicationParameters=NoInAddrAny
+CommunicationParameters=NoInAddrAny,NoCtldInAddrAny
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
