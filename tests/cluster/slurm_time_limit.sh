@@ -66,6 +66,7 @@ while :; do
     ;;
   JobState=COMPLETED*) break ;;
   JobState=PENDING* | JobState=RUNNING* | JobState=CONFIGURING* | JobState=COMPLETING* | \
+    JobState=SIGNALING* | \
     JobState=REQUEUED*) ;;
   *) fail "task 0: $state" ;;
   esac
