@@ -53,16 +53,17 @@ add_dependencies(edwards_integration_tests edwardsd edwards edwards_crash_in_fsy
 gtest_discover_tests(edwards_integration_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS integration TIMEOUT 120)
 
-# The Python client (Debian's python3-grpcio, stubs generated at run time): the same calls
-# from a second, independent client, and many clients at once.
-execute_process(COMMAND /usr/bin/python3 -c "import grpc, google.protobuf"
+# The Python client package client/python (Debian's python3-grpcio, stubs generated at import
+# or install time): the same calls from a second, independent client, many clients at once,
+# its DataFrames, sweeps and analysis, pip install, and docs/python_client_example.py.
+execute_process(COMMAND /usr/bin/python3 -c "import grpc, google.protobuf, pandas, matplotlib"
                 RESULT_VARIABLE EDWARDS_PYTHON_GRPC OUTPUT_QUIET ERROR_QUIET)
 if(EDWARDS_PYTHON_GRPC EQUAL 0)
   add_test(NAME python_client
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_client/test_server.py
                    ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
-  set_tests_properties(python_client PROPERTIES LABELS integration TIMEOUT 120)
+  set_tests_properties(python_client PROPERTIES LABELS integration TIMEOUT 300)
 else()
-  message(WARNING "python3-grpcio is missing (scripts/setup installs it): the python_client "
-                  "test is not registered")
+  message(WARNING "python3-grpcio, python3-pandas or python3-matplotlib is missing (scripts/setup "
+                  "installs them): the python_client test is not registered")
 endif()
