@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "client/server_client.h"
+
 namespace edwards::cli {
 
 // Each subcommand group registers itself on the top-level app.
@@ -16,5 +18,7 @@ void add_merge_command(CLI::App& app);
 // export, import: jobs as job folders (docs/campaign.md); expand: the scenes of a sweep.
 void add_job_folder_commands(CLI::App& app);
 void add_expand_command(CLI::App& app);
+// plot: the figures, drawn by client/plot/edwards_plot.py (docs/plotting.md).
+void add_plot_command(CLI::App& app, const ServerOptions& server);
 
 }  // namespace edwards::cli

@@ -13,13 +13,14 @@ int main(int argc, char** argv) {
   edwards::cli::add_run_command(app);
   edwards::cli::add_convergence_command(app);
   edwards::cli::add_analyze_command(app);
-  edwards::cli::add_server_options(app);
+  const auto& server = edwards::cli::add_server_options(app);
   edwards::cli::add_job_commands(app);
   edwards::cli::add_task_command(app);
   edwards::cli::add_emit_command(app);
   edwards::cli::add_merge_command(app);
   edwards::cli::add_job_folder_commands(app);
   edwards::cli::add_expand_command(app);
+  edwards::cli::add_plot_command(app, server);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }

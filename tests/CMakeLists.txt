@@ -67,3 +67,16 @@ else()
   message(WARNING "python3-grpcio, python3-pandas or python3-matplotlib is missing (scripts/setup "
                   "installs them): the python_client test is not registered")
 endif()
+
+# `edwards plot` (matplotlib from Debian): every figure from fixed inputs, its size and its data
+# against `edwards analyze --json --curves`; also from a run file and from jobs of edwardsd.
+execute_process(COMMAND /usr/bin/python3 -c "import matplotlib, numpy"
+                RESULT_VARIABLE EDWARDS_PYTHON_PLOT OUTPUT_QUIET ERROR_QUIET)
+if(EDWARDS_PYTHON_PLOT EQUAL 0)
+  add_test(NAME plot COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot/test_plot.py
+                             ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(plot PROPERTIES LABELS "cli;integration" TIMEOUT 300)
+else()
+  message(WARNING "python3-matplotlib is missing (scripts/setup installs it): the plot test is "
+                  "not registered")
+endif()

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <span>
@@ -484,6 +485,29 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
         {"dof", fit->dof},
         {"points", fit->points},
         {"errors", fit->correlated ? "bootstrap_covariance" : "effective_variances"}};
+    if (options.curves) {
+      // The model along β for plots (edwards plot): over the series' β, widened by a quarter
+      // of their span each side, kept at β > 0 where the model is defined.
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const std::size_t i : point_series) {
+        const double b = (i == ref_index ? 0.0 : -states[i].overlap->slope) + fit->beta0;
+        lo = std::min(lo, b);
+        hi = std::max(hi, b);
+      }
+      const double margin = 0.25 * std::max(hi - lo, 0.05 * std::abs(hi));
+      lo = std::max(lo - margin, 1e-3 * std::abs(hi));
+      hi += margin;
+      json beta = json::array(), phi = json::array(), std_phi = json::array(), ln_z = json::array();
+      for (const double b : linspace(lo, hi, 100)) {
+        beta.push_back(number(b));
+        phi.push_back(number(1.0 / quadron_inverse_phi(b, fit->nz_over_vg, options.limits)));
+        std_phi.push_back(number(quadron_phi_std(b, fit->nz_over_vg, grain_area, options.limits)));
+        ln_z.push_back(number(quadron_ln_z_rel(b - fit->beta0, fit->beta0, fit->nz_over_vg,
+                                               grain_area, options.limits)));
+      }
+      out["ideal_quadron"]["curve"] = {
+          {"beta", beta}, {"phi_mean", phi}, {"phi_std", std_phi}, {"ln_z_rel", ln_z}};
+    }
     for (const std::size_t i : point_series) {
       SeriesState& s = states[i];
       const double beta_rel = i == ref_index ? 0.0 : -s.overlap->slope;

@@ -32,11 +32,10 @@ def _command():
     if shutil.which("protoc") and plugin:
         return ["protoc", "--plugin=protoc-gen-grpc_python=" + plugin], ["-I/usr/include"]
     try:
-        import grpc_tools  # noqa: F401
+        import grpc_tools
     except ImportError:
         raise RuntimeError("edwards_client: needs protoc and grpc_python_plugin (Debian: "
                            "protobuf-compiler protobuf-compiler-grpc) or grpcio-tools")
-    import grpc_tools
     include = os.path.join(os.path.dirname(grpc_tools.__file__), "_proto")
     return [sys.executable, "-m", "grpc_tools.protoc"], ["-I" + include]
 
