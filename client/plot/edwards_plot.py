@@ -74,7 +74,7 @@ def read_csv_series(name, path):
         for k, r in enumerate(reader, start=1):
             row = {key: number_or_none(v) for key, v in r.items() if key in
                    ("tap", "phi", *STRESS)}
-            row.setdefault("tap", k)
+            row["tap"] = int(row["tap"]) if row.get("tap") is not None else k
             rows.append(row)
     return Series(name, rows, csv_path=path)
 
@@ -376,6 +376,9 @@ def fig_q_v(ctx):
             ax.text(0.5, 0.5, "no series overlaps this reference", ha="center",
                     transform=ax.transAxes)
         data["references"].append(entry)
+    if not any(r["series"] for r in data["references"]):
+        plt.close(fig)
+        raise PlotError("no series overlaps the reference(s)")
     axes[-1].set_xlabel(r"test-square volume $V = V_g/\varphi$ (m²)")
     return fig, data
 
@@ -486,8 +489,9 @@ def fig_stress(ctx):
         if xs:
             found = True
             order = np.argsort(xs)
+            # Points only: series of different protocols have no order between them.
             ax.errorbar(np.array(xs)[order], np.array(ys)[order], yerr=np.array(es)[order],
-                        marker=marker, label=rf"$\sigma_{{{k[1:]}}}$")
+                        marker=marker, linestyle="none", label=rf"$\sigma_{{{k[1:]}}}$")
     if not found:
         raise PlotError("no series has stress columns (measure.stress)")
     axes[0].set_ylabel("normal stress (N/m)")
@@ -609,6 +613,7 @@ DRAW = {"phi_tap": fig_phi_tap, "phi_parameter": fig_phi_parameter,
         "segregation": fig_segregation, "convergence": fig_convergence,
         "timestep": fig_timestep}
 NEEDS_SERIES = set(FIGURES) - {"convergence", "timestep"}
+NEEDS_ANALYSIS = NEEDS_SERIES - {"phi_tap", "segregation"}
 
 
 class Context:
@@ -669,7 +674,7 @@ def main(argv):
     style()
     ctx = Context()
     ctx.args = args
-    written, skipped = [], []
+    written, skipped, analysis_error = [], [], None
     with tempfile.TemporaryDirectory(prefix="edwards-plot-") as work:
         ctx.series = load_series(args, work)
         if not ctx.series and any(f in NEEDS_SERIES for f in args.figures):
@@ -681,15 +686,24 @@ def main(argv):
                 ref = "jobs/" + job_id(ref)
             ctx.references = [ref] + [("jobs/" + job_id(r)) if args.jobs else r
                                       for r in args.references]
-            if any(f in NEEDS_SERIES - {"phi_tap", "segregation"} for f in wanted):
-                ctx.docs = {r: analysis(args, ctx.series, r) for r in ctx.references}
-            else:
-                ctx.docs = {ref: {"series": []}}
+            ctx.docs = {ref: {"series": []}}
+            if any(f in NEEDS_ANALYSIS for f in wanted):
+                try:
+                    ctx.docs = {r: analysis(args, ctx.series, r) for r in ctx.references}
+                    if "error" in ctx.docs[ref]:
+                        raise PlotError("the analysis failed: " + ctx.docs[ref]["error"])
+                except PlotError as e:
+                    if not args.all:
+                        raise
+                    analysis_error = str(e)  # --all: the figures of the taps alone still
             ctx.doc = ctx.docs[ref]
             ctx.primary = by_name(ctx.doc)
         for name in wanted:
             if name in NEEDS_SERIES and not ctx.series:
                 skipped.append((name, "no series given"))
+                continue
+            if name in NEEDS_ANALYSIS and analysis_error:
+                skipped.append((name, analysis_error))
                 continue
             try:
                 fig, data = DRAW[name](ctx)
@@ -703,8 +717,11 @@ def main(argv):
             save(fig, out, name, data, written)
     for path in written:
         print(path)
+    reasons = {}  # one line per reason: a failed analysis skips most figures at once
     for name, why in skipped:
-        print(f"edwards plot: skipped {name}: {why}", file=sys.stderr)
+        reasons.setdefault(why, []).append(name)
+    for why, names in reasons.items():
+        print(f"edwards plot: skipped {', '.join(names)}: {why}", file=sys.stderr)
     return 0
 
 

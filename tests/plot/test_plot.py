@@ -303,6 +303,13 @@ class PlotTest(unittest.TestCase):
                 check=False)
         self.assertEqual(p.returncode, 2)
         self.assertIn("figure segregation: no series has a segregation profile", p.stderr)
+        # --all with too few taps for the analysis: the taps' figure, the rest skipped.
+        p = run(EDWARDS, "plot", *series, "--test-area", TEST_AREA, "--discard", "260",
+                "--all", out)
+        self.assertEqual(p.stdout.split(), [os.path.join(out, f"phi_tap.{e}")
+                                            for e in ("png", "svg", "json")])
+        self.assertRegex(p.stderr, r"skipped phi_parameter, densities, q_v, beta_phi, ln_z, "
+                         r"sigma_phi, stress: the analysis failed: .*at least 50 are needed")
         p = run(EDWARDS, "plot", "--help")
         self.assertIn("--all DIR", p.stdout)
         env = dict(os.environ, EDWARDS_PLOT_SCRIPT="/nonexistent/plot.py")
