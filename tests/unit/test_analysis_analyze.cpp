@@ -133,6 +133,47 @@ TEST(AnalysisAnalyze, OutputHasTheInterfaceKeysAndNoNonFiniteNumbers) {
   EXPECT_EQ(text.find("inf"), std::string::npos);
 }
 
+// The model curve of --curves (edwards plot draws it) covers every series' beta and passes
+// through each series' predictions.
+TEST(AnalysisAnalyze, CurvesGiveTheQuadronModelThroughThePredictions) {
+  AnalyzeOptions o = options_for(Method::kKde);
+  o.curves = true;
+  o.bootstrap = 10;
+  const auto& j = analyze(ladder(), o).json;
+  ASSERT_TRUE(j["ideal_quadron"].is_object());
+  const auto& c = j["ideal_quadron"]["curve"];
+  const auto beta = c["beta"].get<std::vector<double>>();
+  const auto phi = c["phi_mean"].get<std::vector<double>>();
+  const auto std_phi = c["phi_std"].get<std::vector<double>>();
+  const auto ln_z = c["ln_z_rel"].get<std::vector<double>>();
+  ASSERT_EQ(beta.size(), 100u);
+  ASSERT_EQ(phi.size(), 100u);
+  ASSERT_EQ(std_phi.size(), 100u);
+  ASSERT_EQ(ln_z.size(), 100u);
+  EXPECT_TRUE(std::is_sorted(beta.begin(), beta.end()));
+  EXPECT_GT(beta.front(), 0.0);
+  EXPECT_TRUE(std::is_sorted(phi.begin(), phi.end()));  // denser at larger beta
+  for (const auto& s : j["series"]) {
+    const double b = s["beta"].get<double>();
+    ASSERT_GT(b, beta.front()) << s["name"];
+    ASSERT_LT(b, beta.back()) << s["name"];
+    const std::size_t k =
+        static_cast<std::size_t>(std::upper_bound(beta.begin(), beta.end(), b) - beta.begin() - 1);
+    const double t = (b - beta[k]) / (beta[k + 1] - beta[k]);
+    auto at = [&](const std::vector<double>& y) { return y[k] + t * (y[k + 1] - y[k]); };
+    const double dphi = phi[k + 1] - phi[k];
+    EXPECT_NEAR(at(phi), s["phi_mean_predicted"].get<double>(), std::abs(dphi)) << s["name"];
+    EXPECT_NEAR(at(std_phi), s["phi_std_predicted"].get<double>(),
+                std::abs(std_phi[k + 1] - std_phi[k]) + 1e-12)
+        << s["name"];
+    EXPECT_NEAR(at(ln_z), s["ln_z_rel_predicted"].get<double>(),
+                std::abs(ln_z[k + 1] - ln_z[k]) + 1e-9)
+        << s["name"];
+  }
+  o.curves = false;
+  EXPECT_FALSE(analyze(ladder(), o).json["ideal_quadron"].contains("curve"));
+}
+
 TEST(AnalysisAnalyze, TestAreaSetsGrainAreaFromTheReference) {
   AnalyzeOptions o = options_for(Method::kLogistic);
   o.grain_area.reset();
