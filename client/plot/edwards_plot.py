@@ -558,8 +558,9 @@ def fig_convergence(ctx):
                          if r["role"] == "run" and r["integrator"] == integrator and
                          r["status"] == "ok" and r[column] not in ("", "0"))
             if pts:
+                what = "" if len(ctx.args.convergence) == 1 else f" ({column})"
                 ax.plot(*zip(*pts), marker=marker,
-                        label=f"{os.path.basename(path)}: {integrator}")
+                        label=f"{os.path.basename(path)}: {integrator}{what}")
                 entry["integrators"][integrator] = {"time_step": [p[0] for p in pts],
                                                     column: [p[1] for p in pts]}
         data["files"].append(entry)
