@@ -624,7 +624,8 @@ class Context:
 def parse(argv):
     p = argparse.ArgumentParser(prog="edwards plot", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--edwards", required=True, help="the edwards binary (set by edwards plot)")
+    # Set by `edwards plot` to its own path; not an option for users.
+    p.add_argument("--edwards", required=True, help=argparse.SUPPRESS)
     p.add_argument("--server", help="edwardsd's gRPC address (with --jobs)")
     p.add_argument("--series", action="append", default=[], metavar="NAME=PATH",
                    help="a tap CSV or an `edwards run --out` run file")
