@@ -38,25 +38,7 @@ taps_in() {  # RUN.sqlite: number of stored taps (0 while the file is being made
 
 # 30 grains in a 0.1 m box, 1 s taps (a tenth of a second each), 20 taps. Three sweep points,
 # and each point as a scene of its own for the reference runs.
-python3 - "$src/scenes/small/negative-g.json" <<'PY'
-import json, sys
-s = json.load(open(sys.argv[1]))
-s["name"] = "Cluster Test"
-s["grains"] = [{"count": 15, "sides": 10, "circumradius": 0.009},
-               {"count": 15, "sides": 10, "circumradius": 0.00636}]
-s["box"]["width"] = 0.1
-s["measure"]["test_volume"] = {"x": 0.025, "y": 0.015, "size": 0.05}
-s["protocol"].update({"taps": 20, "period": 1.0, "pulse_accel": 15, "settle": "fixed",
-                      "preparation_time": 1.0})
-s["checkpoint_every"] = 2
-values = [12, 15, 18]
-json.dump({"base": s, "sweep": {"protocol.pulse_accel": values}}, open("sweep.json", "w"), indent=1)
-for i, v in enumerate(values):
-    s["protocol"]["pulse_accel"] = v
-    json.dump(s, open(f"point{i}.json", "w"))
-s["protocol"]["kind"] = "bogus"
-json.dump({"base": s, "sweep": {"protocol.pulse_accel": values}}, open("badsweep.json", "w"))
-PY
+python3 "$src/tests/cli/tiny_sweep.py" "$src" "Cluster Test" 20 2 --bad
 
 # References: each point run plainly, one after the other, while nothing else runs.
 for i in 0 1 2; do

@@ -44,23 +44,7 @@ taps_in() {               # RUN.sqlite: number of stored taps (0 while the file 
 
 # 30 grains in a 0.1 m box, 60 one-second taps per point, a checkpoint every 3 taps; three sweep
 # points, and each point as a scene of its own for the reference runs (run meanwhile).
-/usr/bin/python3 - "$src/scenes/small/negative-g.json" << 'PY'
-import json, sys
-s = json.load(open(sys.argv[1]))
-s["name"] = "Slurm Test"
-s["grains"] = [{"count": 15, "sides": 10, "circumradius": 0.009},
-               {"count": 15, "sides": 10, "circumradius": 0.00636}]
-s["box"]["width"] = 0.1
-s["measure"]["test_volume"] = {"x": 0.025, "y": 0.015, "size": 0.05}
-s["protocol"].update({"taps": 60, "period": 1.0, "pulse_accel": 15, "settle": "fixed",
-                      "preparation_time": 1.0})
-s["checkpoint_every"] = 3
-values = [12, 15, 18]
-json.dump({"base": s, "sweep": {"protocol.pulse_accel": values}}, open("sweep.json", "w"), indent=1)
-for i, v in enumerate(values):
-    s["protocol"]["pulse_accel"] = v
-    json.dump(s, open(f"point{i}.json", "w"))
-PY
+/usr/bin/python3 "$src/tests/cli/tiny_sweep.py" "$src" "Slurm Test" 60 3
 (for i in 0 1 2; do e run "point$i.json" --csv "ref$i.csv" > "ref$i.log" 2>&1 || exit 1; done) &
 refs=$!
 

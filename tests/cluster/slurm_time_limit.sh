@@ -27,19 +27,7 @@ fail() {
 say() { echo "\$ $*"; }
 
 # 30 grains, 3000 one-second taps: about 3 minutes of one core, more than a 2-minute limit.
-/usr/bin/python3 - "$src/scenes/small/negative-g.json" << 'PY'
-import json, sys
-s = json.load(open(sys.argv[1]))
-s["name"] = "Time Limit Test"
-s["grains"] = [{"count": 15, "sides": 10, "circumradius": 0.009},
-               {"count": 15, "sides": 10, "circumradius": 0.00636}]
-s["box"]["width"] = 0.1
-s["measure"]["test_volume"] = {"x": 0.025, "y": 0.015, "size": 0.05}
-s["protocol"].update({"taps": 3000, "period": 1.0, "pulse_accel": 15, "settle": "fixed",
-                      "preparation_time": 1.0})
-s["checkpoint_every"] = 100
-json.dump(s, open("scene.json", "w"))
-PY
+/usr/bin/python3 "$src/tests/cli/tiny_sweep.py" "$src" "Time Limit Test" 3000 100 --single
 start_slurm
 say "edwards emit slurm scene.json --dir $here/array --time 00:02:00 --requeue-margin 60"
 "$bin/edwards" emit slurm scene.json --dir "$here/array" --time 00:02:00 --requeue-margin 60 ||
