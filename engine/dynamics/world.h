@@ -69,8 +69,10 @@ struct WorldConfig {
   // from here and from ContactMaterial.
   double time_step = 1e-5;
   IntegratorKind integrator = IntegratorKind::kGear6;
-  // Fat-box margin of the broad phase as a fraction of the smallest circumradius.
-  double broad_phase_margin_fraction = 0.1;
+  // Fat-box margin of the broad phase as a fraction of the smallest circumradius. It changes
+  // no result, only how often the candidates are listed again: 0.3 costs 6 % less CPU per
+  // paper tap than 0.1 (2.9x fewer rebuilds; docs/PERFORMANCE.md, "The broad phase's margin").
+  double broad_phase_margin_fraction = 0.3;
   // Largest overlap area, as a fraction of the smaller grain's area, before the run is stopped.
   double max_overlap_fraction = 0.2;
   // Threads that share each step. Results are the same bits for every count: each body and

@@ -106,7 +106,11 @@ void check_time_step(const Scene& scene, const World& world, const BuildOptions&
 }
 
 World build_world(const Scene& scene, const BuildOptions& options) {
-  World world(world_config(scene));
+  WorldConfig config = world_config(scene);
+  if (options.broad_phase_margin_fraction) {
+    config.broad_phase_margin_fraction = *options.broad_phase_margin_fraction;
+  }
+  World world(config);
   if (scene.box) add_box(*scene.box, world);
   Random random(scene.seed);
   std::vector<BodySpec> all = scene.bodies;

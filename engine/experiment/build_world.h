@@ -1,5 +1,7 @@
 #pragma once
 
+#include <optional>
+
 #include "engine/dynamics/world.h"
 #include "engine/experiment/scene.h"
 
@@ -17,10 +19,13 @@ inline constexpr double kVerletDampingLimit = 1.0;
 inline constexpr int kStabilityContacts = 6;
 
 // Which time-step checks build_world applies. The default refuses both failures; a convergence
-// study turns the stability check off to show what an unstable combination does.
+// study turns the stability check off to show what an unstable combination does. Also engine
+// settings that change no result, only the speed (for tests and benchmarks).
 struct BuildOptions {
   bool check_steps_per_contact = true;
   bool check_stability = true;
+  // WorldConfig::broad_phase_margin_fraction instead of its default.
+  std::optional<double> broad_phase_margin_fraction;
 };
 
 // Builds the world of a scene: walls of the box, exactly placed bodies, then the grains placed

@@ -268,7 +268,7 @@ ConvergenceStudy run_convergence(const Scene& scene, const ConvergenceOptions& o
     BuildOptions checks;
     checks.check_stability = !options.allow_unstable;
     try {
-      World world = build_world(s, BuildOptions{false, false});
+      World world = build_world(s, BuildOptions{false, false, std::nullopt});
       check_time_step(s, world, checks);
       if (options.on_run_start) options.on_run_start(label(integrator, dt));
       const auto start = std::chrono::steady_clock::now();

@@ -107,6 +107,57 @@ TEST(Threads, ATappingRunGivesTheSameSeriesAndCheckpointsWithAnyThreadCount) {
   }
 }
 
+// The broad phase's margin, like the thread count, is a speed setting: a pair's spring is reset
+// whenever the pair is apart and every touching pair is a candidate at any margin, so the
+// margin decides only how often the candidates are listed again.
+TEST(BroadPhaseMargin, ChangesNoResultOnlyHowOftenTheCandidatesAreRebuilt) {
+  const Scene scene = pile_scene(1, 60);
+  std::vector<World> worlds;
+  for (double margin : {0.05, 0.3, 1.0}) {
+    BuildOptions options;
+    options.broad_phase_margin_fraction = margin;
+    worlds.push_back(build_world(scene, options));
+  }
+  for (int k = 0; k < 2500; ++k) {
+    for (World& w : worlds) w.step(scene.gravity);
+  }
+  ASSERT_GT(worlds[0].touching_contact_count(), 100);
+  EXPECT_GT(worlds[0].broad_phase_rebuilds(), 2 * worlds[1].broad_phase_rebuilds());
+  EXPECT_GT(worlds[1].broad_phase_rebuilds(), worlds[2].broad_phase_rebuilds());
+  for (std::size_t m = 1; m < worlds.size(); ++m) {
+    for (std::size_t k = 0; k < 6; ++k) {
+      EXPECT_EQ(worlds[0].integrator_state().r[k], worlds[m].integrator_state().r[k])
+          << "derivative " << k << ", margin " << m;
+    }
+    const World::Snapshot a = worlds[0].snapshot();
+    const World::Snapshot b = worlds[m].snapshot();
+    ASSERT_EQ(a.histories.size(), b.histories.size());
+    for (std::size_t c = 0; c < a.histories.size(); ++c) {
+      EXPECT_EQ(a.histories[c].first.key(), b.histories[c].first.key());
+      EXPECT_EQ(a.histories[c].second.spring, b.histories[c].second.spring);
+    }
+  }
+  // And a tapping run: the same taps and the same checkpoint bytes.
+  std::vector<Taps> sinks(2);
+  const double margins[] = {0.1, 0.6};
+  for (std::size_t m = 0; m < 2; ++m) {
+    const Scene tapping = pile_scene(1);
+    BuildOptions options;
+    options.broad_phase_margin_fraction = margins[m];
+    World w = build_world(tapping, options);
+    TappingRun run(tapping, w);
+    TappingOptions o;
+    o.sinks = {&sinks[m]};
+    ASSERT_EQ(run.run(o), RunOutcome::kFinished);
+  }
+  ASSERT_EQ(sinks[0].taps.size(), 2U);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(sinks[0].taps[k].phi, sinks[1].taps[k].phi) << "tap " << k + 1;
+    EXPECT_EQ(sinks[0].taps[k].stress, sinks[1].taps[k].stress);
+  }
+  EXPECT_EQ(sinks[0].last_checkpoint, sinks[1].last_checkpoint);
+}
+
 TEST(Threads, ARunStoppedWithOneThreadAndResumedWithTwoGivesTheUninterruptedSeries) {
   Taps whole;
   {

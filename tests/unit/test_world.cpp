@@ -169,7 +169,7 @@ TEST(TimeStep, AGrainOnAWallIsDampedFasterThanAmongGrainsAndTheCheckSaysSo) {
   // The scene check at the edge: the small grains of the paper in a box, gear6.
   Scene scene = small_pile(0, 10, 0.1);
   scene.integrator = IntegratorKind::kGear6;
-  World probe = build_world(scene, BuildOptions{true, false});
+  World probe = build_world(scene, BuildOptions{true, false, std::nullopt});
   const double limit =
       kGear6DampingLimit / probe.largest_damping_rate(kStabilityContacts).per_second;
   scene.time_step = 0.99 * limit;
