@@ -311,7 +311,7 @@ Status JobsService::SubmitJob(grpc::ServerContext* context, const v1::SubmitJobR
               "grains: " + std::to_string(grains) + " grains, more than the server's limit of " +
                   std::to_string(c_.limits.max_grains) + " (--max-grains)"};
     }
-    build_world(scene);  // the checks that need the placed grains (time_step)
+    check_scene(scene);  // what building the world would refuse; a worker builds it, once
     taps = scene.protocol.taps;
     scene_name = scene.name;
     seed = scene.seed;

@@ -125,6 +125,24 @@ World build_world(const Scene& scene, const BuildOptions& options) {
   return world;
 }
 
+void check_scene(const Scene& scene, const BuildOptions& options) {
+  WorldConfig config = world_config(scene);
+  config.threads = 1;  // nothing is stepped
+  World world(config);
+  if (scene.box) add_box(*scene.box, world);
+  for (const BodySpec& b : scene.bodies) {
+    world.add_body(world.add_regular_shape(b.sides, b.circumradius), b.position, b.angle,
+                   b.velocity, b.omega);
+  }
+  // The placement's own checks (the grains fit the box); the time-step checks need only the
+  // grains' shapes.
+  Random random(scene.seed);
+  (void)place_grains(scene, random);
+  for (const GrainGroup& g : scene.grains) world.add_regular_shape(g.sides, g.circumradius);
+  check_bodies_apart(world, scene.bodies.size());
+  check_time_step(scene, world, options);
+}
+
 TestVolume test_volume_of(const Scene& scene) {
   if (scene.measure.test_volume) return *scene.measure.test_volume;
   double diameter = 0.0;

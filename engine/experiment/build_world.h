@@ -34,6 +34,11 @@ struct BuildOptions {
 // integrator cannot damp stably, saying which time step would do (each as `options` asks).
 World build_world(const Scene& scene, const BuildOptions& options = {});
 
+// Refuses (SceneError) what build_world would refuse — grains that do not fit the box,
+// overlapping explicit bodies, the time step — without building the world's grains: for a
+// server that accepts a scene now and builds its world once, later, in a worker.
+void check_scene(const Scene& scene, const BuildOptions& options = {});
+
 // The checks of build_world on an already built world of `scene`.
 void check_time_step(const Scene& scene, const World& world, const BuildOptions& options = {});
 

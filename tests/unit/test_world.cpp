@@ -79,6 +79,45 @@ std::string refused_field(const Scene& scene) {
   }
 }
 
+// check_scene (the server's check at submit) refuses what build_world refuses, naming the same
+// field, without building the grains.
+TEST(CheckScene, RefusesWhatBuildWorldRefuses) {
+  auto check_field = [](const Scene& scene) {
+    try {
+      check_scene(scene);
+      return std::string();
+    } catch (const SceneError& e) {
+      return e.field();
+    }
+  };
+  std::vector<Scene> scenes;
+  scenes.push_back(small_pile(5, 5, 0.1));  // fine
+  Scene unstable = small_pile(5, 5, 0.1);
+  unstable.time_step = 5e-5;  // gear6 at the paper's step
+  scenes.push_back(unstable);
+  Scene coarse = small_pile(5, 5, 0.1);
+  coarse.integrator = IntegratorKind::kVerlet;
+  coarse.time_step = 2e-4;
+  scenes.push_back(coarse);
+  Scene tall = small_pile(400, 400, 0.1);  // the loose placement rises above the side walls
+  tall.box->wall_height = 0.2;
+  scenes.push_back(tall);
+  Scene stacked = small_pile(0, 0, 0.2);
+  stacked.grains.clear();
+  for (double x : {0.1, 0.101}) {
+    BodySpec b;
+    b.circumradius = 0.01;
+    b.position = {x, 0.02};
+    stacked.bodies.push_back(b);
+  }
+  scenes.push_back(stacked);
+  const std::vector<std::string> expected = {"", "time_step", "time_step", "grains", "bodies[1]"};
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    EXPECT_EQ(check_field(scenes[k]), expected[k]) << "scene " << k;
+    EXPECT_EQ(refused_field(scenes[k]), expected[k]) << "scene " << k;
+  }
+}
+
 TEST(Bodies, ExactlyPlacedBodiesInsideEachOtherAreASceneErrorNamingTheLaterOne) {
   Scene scene = small_pile(0, 0, 0.2);
   scene.grains.clear();
