@@ -9,7 +9,6 @@
 #include <set>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
 #include "engine/analysis/analyze.h"
 #include "engine/experiment/build_world.h"
@@ -29,8 +28,10 @@ using grpc::StatusCode;
 constexpr int kDefaultPageSize = 50;
 constexpr std::size_t kMaxLabels = 64;
 constexpr std::size_t kMaxRequestIdLength = 200;
-// How often WatchJob looks at the store, and the longest gap between its messages.
-constexpr auto kWatchPoll = std::chrono::milliseconds(100);
+// WatchJob reads the store when the writer says the job changed. It wakes at least this often
+// to see a client's cancel (the sync API has no callback for it), and sends a message at least
+// every heartbeat.
+constexpr auto kWatchCancelCheck = std::chrono::milliseconds(200);
 constexpr auto kWatchHeartbeat = std::chrono::seconds(1);
 
 constexpr std::size_t kMaxFieldText = 256;
@@ -405,10 +406,14 @@ Status JobsService::CancelJob(grpc::ServerContext* context, const v1::CancelJobR
 
 Status JobsService::WatchJob(grpc::ServerContext* context, const v1::WatchJobRequest* request,
                              grpc::ServerWriter<v1::JobProgress>* writer) {
+  const std::optional<std::int64_t> id = parse_job_name(request->name());
+  // Counted before the read: a change committed in between wakes the first wait at once.
+  std::uint64_t seen_changes = id ? c_.store.change_count(*id) : 0;
   JobRecord job;
   if (Status s = find_job(context, c_.store, "name", request->name(), job); !s.ok()) return s;
   std::optional<std::pair<JobState, std::int32_t>> sent;
   auto last_write = std::chrono::steady_clock::now();
+  auto last_read = last_write;
   while (true) {
     const auto now = std::chrono::steady_clock::now();
     const std::pair<JobState, std::int32_t> seen{job.state, job.taps_done};
@@ -432,7 +437,13 @@ Status JobsService::WatchJob(grpc::ServerContext* context, const v1::WatchJobReq
     if (is_terminal(job.state)) return Status::OK;
     if (context->IsCancelled()) return {StatusCode::CANCELLED, "the client cancelled"};
     if (c_.stopping.load()) return {StatusCode::UNAVAILABLE, "the server is stopping"};
-    std::this_thread::sleep_for(kWatchPoll);
+    const std::uint64_t changes = c_.store.wait_for_change(job.id, seen_changes, kWatchCancelCheck);
+    // Writes by another process (edwards merge, import) are not signalled: read each heartbeat.
+    if (changes == seen_changes && std::chrono::steady_clock::now() - last_read < kWatchHeartbeat) {
+      continue;
+    }
+    seen_changes = changes;
+    last_read = std::chrono::steady_clock::now();
     std::optional<JobRecord> fresh = c_.store.job(job.id);
     if (!fresh) return {StatusCode::NOT_FOUND, job_name(job.id) + " not found"};
     job = std::move(*fresh);

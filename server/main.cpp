@@ -116,6 +116,7 @@ int serve(const Options& o, const sigset_t& signals) {
     server->GetHealthCheckService()->SetServingStatus(false);
     if (http) http->stop();
     stopping.store(true);
+    store.wake_all();  // WatchJob streams end now
     queue.close();
     workers.join();
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));

@@ -210,10 +210,90 @@ Store::Store(const std::string& path)
   writer_.exec(kConnectionPragmas);
 }
 
-sqlite::Database Store::reader() const {
-  sqlite::Database db(path_, SQLITE_OPEN_READONLY);
-  sqlite3_busy_timeout(db.get(), kBusyTimeoutMs);
-  return db;
+Store::Reader Store::reader() const {
+  std::unique_lock lock(pool_mutex_);
+  pool_returned_.wait(lock, [&] { return !idle_readers_.empty() || readers_open_ < kReadersMax; });
+  if (!idle_readers_.empty()) {
+    std::unique_ptr<sqlite::Database> db = std::move(idle_readers_.back());
+    idle_readers_.pop_back();
+    return Reader(*this, std::move(db));
+  }
+  ++readers_open_;
+  lock.unlock();
+  try {
+    auto db = std::make_unique<sqlite::Database>(path_, SQLITE_OPEN_READONLY);
+    sqlite3_busy_timeout(db->get(), kBusyTimeoutMs);
+    return Reader(*this, std::move(db));
+  } catch (...) {
+    lock.lock();
+    --readers_open_;
+    pool_returned_.notify_one();
+    throw;
+  }
+}
+
+// Back to the pool only when idle: a read transaction left open (an exception between BEGIN and
+// COMMIT) would pin an old snapshot and keep the WAL from being checkpointed.
+Store::Reader::~Reader() {
+  if (!db_) return;
+  sqlite3* raw = db_->get();
+  if (!sqlite3_get_autocommit(raw)) sqlite3_exec(raw, "ROLLBACK", nullptr, nullptr, nullptr);
+  const bool idle = sqlite3_get_autocommit(raw) && sqlite3_next_stmt(raw, nullptr) == nullptr;
+  std::lock_guard lock(store_->pool_mutex_);
+  if (idle) {
+    store_->idle_readers_.push_back(std::move(db_));
+  } else {
+    db_.reset();
+    --store_->readers_open_;
+  }
+  store_->pool_returned_.notify_one();
+}
+
+int Store::readers_opened() const {
+  std::lock_guard lock(pool_mutex_);
+  return readers_open_;
+}
+
+void Store::changed(std::int64_t id) {
+  {
+    std::lock_guard lock(change_mutex_);
+    ++changes_[id];
+  }
+  change_cv_.notify_all();
+}
+
+void Store::changed(const std::vector<std::int64_t>& ids) {
+  {
+    std::lock_guard lock(change_mutex_);
+    for (const std::int64_t id : ids) ++changes_[id];
+  }
+  change_cv_.notify_all();
+}
+
+std::uint64_t Store::change_count(std::int64_t id) const {
+  std::lock_guard lock(change_mutex_);
+  const auto it = changes_.find(id);
+  return it == changes_.end() ? 0 : it->second;
+}
+
+std::uint64_t Store::wait_for_change(std::int64_t id, std::uint64_t seen,
+                                     std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(change_mutex_);
+  const std::uint64_t wakes = wakes_;
+  auto count = [&] {
+    const auto it = changes_.find(id);
+    return it == changes_.end() ? std::uint64_t{0} : it->second;
+  };
+  change_cv_.wait_for(lock, timeout, [&] { return count() != seen || wakes_ != wakes; });
+  return count();
+}
+
+void Store::wake_all() {
+  {
+    std::lock_guard lock(change_mutex_);
+    ++wakes_;
+  }
+  change_cv_.notify_all();
 }
 
 std::optional<std::int64_t> Store::id_of_request(const std::string& request_id) {
@@ -260,6 +340,7 @@ std::pair<JobRecord, bool> Store::insert_job(const NewJob& job) {
     }
     t.commit();
   }
+  if (inserted) changed(id);
   return {*this->job(id), inserted};
 }
 
@@ -312,40 +393,41 @@ std::pair<JobRecord, bool> Store::import_job(const ImportedJob& imported) {
     }
     t.commit();
   }
+  if (inserted) changed(id);
   return {*this->job(id), inserted};
 }
 
 std::optional<JobRecord> Store::job(std::int64_t id) const {
-  sqlite::Database db = reader();
+  const Reader db = reader();
   sqlite::Statement s =
-      db.prepare(std::string("SELECT ") + kJobColumns + kJobFrom + " WHERE j.id = ?1");
+      db->prepare(std::string("SELECT ") + kJobColumns + kJobFrom + " WHERE j.id = ?1");
   s.bind_int64(1, id);
   if (!s.step()) return std::nullopt;
   return read_job(s);
 }
 
 std::optional<StoredJob> Store::stored_job(std::int64_t id) const {
-  sqlite::Database db = reader();
+  const Reader db = reader();
   // One read transaction: WAL gives it one snapshot, so taps, checkpoints and runs agree even
   // while a worker commits taps meanwhile.
-  db.exec("BEGIN");
+  db->exec("BEGIN");
   StoredJob stored;
   {
     sqlite::Statement s =
-        db.prepare(std::string("SELECT ") + kJobColumns + kJobFrom + " WHERE j.id = ?1");
+        db->prepare(std::string("SELECT ") + kJobColumns + kJobFrom + " WHERE j.id = ?1");
     s.bind_int64(1, id);
     if (!s.step()) return std::nullopt;
     stored.record = read_job(s);
   }
   {
-    sqlite::Statement s = db.prepare(std::string("SELECT ") + kTapColumns +
-                                     " FROM taps WHERE job_id = ?1 ORDER BY tap");
+    sqlite::Statement s = db->prepare(std::string("SELECT ") + kTapColumns +
+                                      " FROM taps WHERE job_id = ?1 ORDER BY tap");
     s.bind_int64(1, id);
     while (s.step()) stored.taps.push_back(tap_from_row(s));
   }
   {
     sqlite::Statement s =
-        db.prepare("SELECT tap, blob FROM checkpoints WHERE job_id = ?1 ORDER BY tap DESC");
+        db->prepare("SELECT tap, blob FROM checkpoints WHERE job_id = ?1 ORDER BY tap DESC");
     s.bind_int64(1, id);
     while (s.step()) {
       stored.checkpoints.emplace_back(static_cast<std::int32_t>(s.column_int64(0)),
@@ -353,7 +435,7 @@ std::optional<StoredJob> Store::stored_job(std::int64_t id) const {
     }
   }
   {
-    sqlite::Statement s = db.prepare(
+    sqlite::Statement s = db->prepare(
         "SELECT first_tap, code_version, started_ms, stopped_ms FROM job_runs WHERE job_id = ?1 "
         "ORDER BY first_tap");
     s.bind_int64(1, id);
@@ -366,7 +448,7 @@ std::optional<StoredJob> Store::stored_job(std::int64_t id) const {
       stored.runs.push_back(r);
     }
   }
-  db.exec("COMMIT");
+  db->exec("COMMIT");
   return stored;
 }
 
@@ -381,8 +463,8 @@ std::vector<JobRecord> Store::list_jobs(const JobFilter& filter, std::int64_t af
                               : " AND json_type(j.labels, '$.\"' || ?3 || '\"') IS NOT NULL";
   }
   sql += " ORDER BY j.id LIMIT ?5";
-  sqlite::Database db = reader();
-  sqlite::Statement s = db.prepare(sql);
+  const Reader db = reader();
+  sqlite::Statement s = db->prepare(sql);
   s.bind_int64(1, after_id);
   if (filter.state) s.bind_text(2, to_string(*filter.state));
   if (!filter.label_key.empty()) {
@@ -396,8 +478,8 @@ std::vector<JobRecord> Store::list_jobs(const JobFilter& filter, std::int64_t af
 }
 
 std::map<JobState, std::int64_t> Store::count_by_state() const {
-  sqlite::Database db = reader();
-  sqlite::Statement s = db.prepare("SELECT state, count(*) FROM jobs GROUP BY state");
+  const Reader db = reader();
+  sqlite::Statement s = db->prepare("SELECT state, count(*) FROM jobs GROUP BY state");
   std::map<JobState, std::int64_t> counts;
   while (s.step()) {
     if (const auto state = job_state_from_string(s.column_text(0))) {
@@ -408,18 +490,18 @@ std::map<JobState, std::int64_t> Store::count_by_state() const {
 }
 
 std::optional<JobRecord> Store::job_by_request_id(const std::string& request_id) const {
-  sqlite::Database db = reader();
+  const Reader db = reader();
   sqlite::Statement s =
-      db.prepare(std::string("SELECT ") + kJobColumns + kJobFrom + " WHERE j.request_id = ?1");
+      db->prepare(std::string("SELECT ") + kJobColumns + kJobFrom + " WHERE j.request_id = ?1");
   s.bind_text(1, request_id);
   if (!s.step()) return std::nullopt;
   return read_job(s);
 }
 
 std::vector<std::pair<std::int64_t, std::int32_t>> Store::queued_jobs() const {
-  sqlite::Database db = reader();
-  sqlite::Statement s =
-      db.prepare("SELECT id, priority FROM jobs WHERE state = 'QUEUED' ORDER BY priority DESC, id");
+  const Reader db = reader();
+  sqlite::Statement s = db->prepare(
+      "SELECT id, priority FROM jobs WHERE state = 'QUEUED' ORDER BY priority DESC, id");
   std::vector<std::pair<std::int64_t, std::int32_t>> jobs;
   while (s.step()) {
     jobs.emplace_back(s.column_int64(0), static_cast<std::int32_t>(s.column_int64(1)));
@@ -437,6 +519,7 @@ std::vector<std::int64_t> Store::requeue_running() {
   }
   writer_.exec("UPDATE jobs SET state = 'QUEUED' WHERE state = 'RUNNING'");
   t.commit();
+  changed(ids);
   return ids;
 }
 
@@ -449,6 +532,7 @@ void Store::mark_running(std::int64_t id) {
       .bind_int64(1, id)
       .bind_int64(2, now_ms())
       .run();
+  changed(id);
 }
 
 void Store::mark_queued(std::int64_t id) {
@@ -457,6 +541,7 @@ void Store::mark_queued(std::int64_t id) {
   stop_current_run(id);
   writer_.prepare("UPDATE jobs SET state = 'QUEUED' WHERE id = ?1").bind_int64(1, id).run();
   t.commit();
+  changed(id);
 }
 
 void Store::mark_ended(std::int64_t id, JobState state, const std::string& error_message) {
@@ -470,6 +555,7 @@ void Store::mark_ended(std::int64_t id, JobState state, const std::string& error
       .bind_text(4, error_message)
       .run();
   t.commit();
+  changed(id);
 }
 
 // Only a RUNNING job has a current run: a queued job cancelled, or one left RUNNING by a killed
@@ -562,6 +648,7 @@ void Store::append_tap(std::int64_t id, const TapRecord& tap) {
   insert_tap(id, tap);
   update_summary(id);
   t.commit();
+  changed(id);
 }
 
 void Store::insert_checkpoint(std::int64_t id, std::int32_t tap, const std::string& blob,
@@ -592,9 +679,9 @@ void Store::save_checkpoint(std::int64_t id, std::int32_t tap, const std::string
 }
 
 std::vector<std::pair<std::int32_t, std::string>> Store::checkpoints(std::int64_t id) const {
-  sqlite::Database db = reader();
+  const Reader db = reader();
   sqlite::Statement s =
-      db.prepare("SELECT tap, blob FROM checkpoints WHERE job_id = ?1 ORDER BY tap DESC");
+      db->prepare("SELECT tap, blob FROM checkpoints WHERE job_id = ?1 ORDER BY tap DESC");
   s.bind_int64(1, id);
   std::vector<std::pair<std::int32_t, std::string>> result;
   while (s.step()) {
@@ -616,11 +703,12 @@ void Store::truncate_taps_after(std::int64_t id, std::int32_t tap) {
       .run();
   update_summary(id);
   t.commit();
+  changed(id);
 }
 
 std::optional<std::string> Store::cached_analysis(const std::string& key) const {
-  sqlite::Database db = reader();
-  sqlite::Statement s = db.prepare("SELECT json FROM analysis_cache WHERE key = ?1");
+  const Reader db = reader();
+  sqlite::Statement s = db->prepare("SELECT json FROM analysis_cache WHERE key = ?1");
   s.bind_text(1, key);
   if (!s.step()) return std::nullopt;
   return s.column_text(0);
@@ -645,10 +733,10 @@ void Store::cache_analysis(const std::string& key, const std::string& json) {
 }
 
 std::vector<TapRecord> Store::taps(std::int64_t id, std::int32_t after_tap, int limit) const {
-  sqlite::Database db = reader();
-  sqlite::Statement s = db.prepare(std::string("SELECT ") + kTapColumns +
-                                   " FROM taps WHERE job_id = ?1 AND tap > ?2 ORDER BY tap "
-                                   "LIMIT ?3");
+  const Reader db = reader();
+  sqlite::Statement s = db->prepare(std::string("SELECT ") + kTapColumns +
+                                    " FROM taps WHERE job_id = ?1 AND tap > ?2 ORDER BY tap "
+                                    "LIMIT ?3");
   s.bind_int64(1, id).bind_int64(2, after_tap).bind_int64(3, limit > 0 ? limit : -1);
   std::vector<TapRecord> taps;
   while (s.step()) taps.push_back(tap_from_row(s));

@@ -1,7 +1,10 @@
 #pragma once
 
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -58,8 +61,10 @@ struct JobFilter {
 // The server's SQLite database, the one source of truth for jobs, taps, checkpoints and
 // per-job summaries. WAL with a busy timeout; schema versioned by PRAGMA user_version and
 // brought up to date by migrate() on open. One writer path: every write goes through the one
-// writer connection under `write_mutex_`; reads open their own read-only connection, which WAL
-// lets run beside the writer. Thread-safe.
+// writer connection under `write_mutex_`; reads borrow a read-only connection from a pool of at
+// most kReadersMax (opened when first needed, then reused), which WAL lets run beside the
+// writer. Each write that changes a job bumps that job's change count and wakes wait_for_change.
+// Thread-safe.
 //
 // Schema (user_version 4; version 3 lacked job_runs, version 2 also jobs.code_version and
 // jobs.seed, version 1 also analysis_cache):
@@ -81,6 +86,8 @@ class Store {
   static constexpr std::int32_t kApplicationId = 0x45445753;
   static constexpr int kCheckpointsKept = 2;
   static constexpr int kAnalysesKept = 100;
+  // Read-only connections kept open; a read beyond them waits for one to be returned.
+  static constexpr int kReadersMax = 6;
 
   // Opens or creates the database and migrates it to kSchemaVersion. Refuses a foreign
   // SQLite file and one written by a newer schema.
@@ -133,8 +140,37 @@ class Store {
   // Taps with number > after_tap, in order; limit <= 0: all.
   std::vector<TapRecord> taps(std::int64_t id, std::int32_t after_tap, int limit) const;
 
+  // How many committed writes have changed job `id` (taps, state, truncation) in this process.
+  std::uint64_t change_count(std::int64_t id) const;
+  // Waits until change_count(id) differs from `seen`, wake_all() is called, or `timeout`
+  // passes; returns the change count then.
+  std::uint64_t wait_for_change(std::int64_t id, std::uint64_t seen,
+                                std::chrono::milliseconds timeout) const;
+  // Wakes every wait_for_change (server shutdown).
+  void wake_all();
+
+  // Connections opened by the read pool so far (at most kReadersMax; for tests).
+  int readers_opened() const;
+
  private:
-  sqlite::Database reader() const;
+  // A read-only connection borrowed from the pool, given back when destroyed.
+  class Reader {
+   public:
+    Reader(const Store& store, std::unique_ptr<sqlite::Database> db)
+        : store_(&store), db_(std::move(db)) {}
+    Reader(const Reader&) = delete;
+    Reader& operator=(const Reader&) = delete;
+    ~Reader();
+    sqlite::Database& operator*() const { return *db_; }
+    sqlite::Database* operator->() const { return db_.get(); }
+
+   private:
+    const Store* store_;
+    std::unique_ptr<sqlite::Database> db_;
+  };
+  Reader reader() const;
+  void changed(std::int64_t id);
+  void changed(const std::vector<std::int64_t>& ids);
   // The helpers below write with the writer connection: the caller holds write_mutex_ inside a
   // transaction.
   std::optional<std::int64_t> id_of_request(const std::string& request_id);
@@ -148,6 +184,16 @@ class Store {
   std::string path_;
   std::mutex write_mutex_;
   sqlite::Database writer_;
+
+  mutable std::mutex pool_mutex_;
+  mutable std::condition_variable pool_returned_;
+  mutable std::vector<std::unique_ptr<sqlite::Database>> idle_readers_;
+  mutable int readers_open_ = 0;
+
+  mutable std::mutex change_mutex_;
+  mutable std::condition_variable change_cv_;
+  std::map<std::int64_t, std::uint64_t> changes_;
+  std::uint64_t wakes_ = 0;  // wake_all() calls
 };
 
 }  // namespace edwards::server

@@ -1,7 +1,10 @@
 // The server's SQLite store and job queue, on real files.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <thread>
+#include <vector>
 
 #include "server/job_queue.h"
 #include "server/store.h"
@@ -262,6 +265,83 @@ TEST(StoreRuns, AVersion3DatabaseGetsTheRunsTable) {
   EXPECT_TRUE(store.stored_job(id)->runs.empty());
   store.start_run(id, 1, "v2");
   EXPECT_EQ(store.stored_job(id)->runs.at(0).code_version, "v2");
+}
+
+// Many readers at once while the writer commits taps: the pool stays bounded, and each read
+// sees a whole commit (taps_done equals the taps read in the same snapshot never goes back).
+TEST(StoreReaders, ABoundedPoolServesConcurrentReadsWhileTheWriterCommits) {
+  TempDir dir;
+  Store store(dir.file("s.sqlite"));
+  const std::int64_t id = store.insert_job(new_job()).first.id;
+  constexpr int kTaps = 300;
+  std::atomic<bool> done{false};
+  std::atomic<int> faults{0};
+  std::vector<std::thread> readers;
+  for (int r = 0; r < 16; ++r) {
+    readers.emplace_back([&] {
+      std::int32_t last = 0;
+      while (!done.load()) {
+        const std::optional<StoredJob> s = store.stored_job(id);
+        const std::int32_t n = static_cast<std::int32_t>(s->taps.size());
+        if (s->record.taps_done != n || n < last) ++faults;
+        for (std::int32_t i = 0; i < n; ++i) {
+          if (s->taps[static_cast<std::size_t>(i)].tap != i + 1) ++faults;
+        }
+        last = n;
+        if (static_cast<std::int32_t>(store.taps(id, 0, 0).size()) < n) ++faults;
+      }
+    });
+  }
+  for (std::int32_t n = 1; n <= kTaps; ++n) store.append_tap(id, tap(n, 0.8));
+  done.store(true);
+  for (std::thread& t : readers) t.join();
+  EXPECT_EQ(faults.load(), 0);
+  EXPECT_GE(store.readers_opened(), 1);
+  EXPECT_LE(store.readers_opened(), Store::kReadersMax);
+  EXPECT_EQ(store.job(id)->taps_done, kTaps);
+}
+
+// A read transaction left open by an error is rolled back before its connection is reused, so
+// the next read through it sees new commits.
+TEST(StoreReaders, AReusedConnectionSeesNewCommits) {
+  TempDir dir;
+  Store store(dir.file("s.sqlite"));
+  const std::int64_t id = store.insert_job(new_job()).first.id;
+  EXPECT_FALSE(store.stored_job(id + 1));  // returns inside its read transaction
+  for (std::int32_t n = 1; n <= 3; ++n) {
+    store.append_tap(id, tap(n, 0.8));
+    EXPECT_EQ(store.job(id)->taps_done, n);
+    EXPECT_EQ(store.stored_job(id)->taps.size(), static_cast<std::size_t>(n));
+  }
+  EXPECT_EQ(store.readers_opened(), 1);
+}
+
+// wait_for_change wakes on a commit of that job, not of another, and on wake_all.
+TEST(StoreChanges, WaitersWakeOnTheirJobsCommits) {
+  TempDir dir;
+  Store store(dir.file("s.sqlite"));
+  const std::int64_t a = store.insert_job(new_job()).first.id;
+  const std::int64_t b = store.insert_job(new_job()).first.id;
+  const std::uint64_t seen = store.change_count(a);
+  std::atomic<std::uint64_t> woke_with{seen};
+  const auto start = std::chrono::steady_clock::now();
+  std::thread waiter([&] { woke_with = store.wait_for_change(a, seen, std::chrono::seconds(20)); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  store.append_tap(b, tap(1, 0.8));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(woke_with.load(), seen);  // still waiting: b is not a
+  store.append_tap(a, tap(1, 0.8));
+  waiter.join();
+  EXPECT_GT(woke_with.load(), seen);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+
+  const std::uint64_t now = store.change_count(a);
+  std::thread stopped([&] { woke_with = store.wait_for_change(a, now, std::chrono::seconds(20)); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  store.wake_all();
+  stopped.join();
+  EXPECT_EQ(woke_with.load(), now);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
 }
 
 TEST(JobQueue, TakesByPriorityThenAge) {
