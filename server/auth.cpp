@@ -1,7 +1,11 @@
 #include "server/auth.h"
 
+#include <google/protobuf/message_lite.h>
+
 #include <fstream>
+#include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "proto/metadata_text.h"
 
@@ -44,9 +48,9 @@ bool TokenAuth::accepts(std::string_view authorization) const {
   return equal_constant_time(authorization.substr(kPrefix.size()), *token_);
 }
 
-grpc::Status TokenAuth::check(const grpc::ServerContext& context) const {
+grpc::Status TokenAuth::check(
+    const std::multimap<grpc::string_ref, grpc::string_ref>& metadata) const {
   if (!token_) return grpc::Status::OK;
-  const auto& metadata = context.client_metadata();
   const auto it = metadata.find("authorization");
   if (it == metadata.end()) {
     return {grpc::StatusCode::UNAUTHENTICATED, "missing authorization: Bearer TOKEN metadata"};
@@ -55,6 +59,63 @@ grpc::Status TokenAuth::check(const grpc::ServerContext& context) const {
     return {grpc::StatusCode::UNAUTHENTICATED, "wrong token"};
   }
   return grpc::Status::OK;
+}
+
+bool needs_token(std::string_view method) {
+  constexpr std::string_view kServices = "/edwards.v1.";
+  constexpr std::string_view kReads[] = {
+      "/edwards.v1.Jobs/GetJob", "/edwards.v1.Jobs/ListJobs", "/edwards.v1.Jobs/WatchJob",
+      "/edwards.v1.Results/ListTaps", "/edwards.v1.Results/GetAnalysis"};
+  if (method.substr(0, kServices.size()) != kServices) return false;
+  for (const std::string_view read : kReads) {
+    if (method == read) return false;
+  }
+  return true;
+}
+
+namespace {
+
+using grpc::experimental::InterceptionHookPoints;
+
+class TokenInterceptor final : public grpc::experimental::Interceptor {
+ public:
+  explicit TokenInterceptor(const TokenAuth& auth) : auth_(auth) {}
+
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(InterceptionHookPoints::POST_RECV_INITIAL_METADATA)) {
+      refused_ = auth_.check(*methods->GetRecvInitialMetadata());
+    }
+    if (!refused_.ok()) {
+      if (methods->QueryInterceptionHookPoint(InterceptionHookPoints::POST_RECV_MESSAGE)) {
+        if (void* request = methods->GetRecvMessage()) {
+          static_cast<google::protobuf::MessageLite*>(request)->Clear();
+        }
+      }
+      if (methods->QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_STATUS)) {
+        methods->GetSendTrailingMetadata()->clear();
+        methods->ModifySendStatus(refused_);
+      }
+    }
+    methods->Proceed();
+  }
+
+ private:
+  const TokenAuth& auth_;
+  grpc::Status refused_;
+};
+
+}  // namespace
+
+grpc::experimental::Interceptor* TokenInterceptorFactory::CreateServerInterceptor(
+    grpc::experimental::ServerRpcInfo* info) {
+  if (!auth_.enabled() || !needs_token(info->method())) return nullptr;
+  return new TokenInterceptor(auth_);
+}
+
+void add_token_check(grpc::ServerBuilder& builder, const TokenAuth& auth) {
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> creators;
+  creators.push_back(std::make_unique<TokenInterceptorFactory>(auth));
+  builder.experimental().SetInterceptorCreators(std::move(creators));
 }
 
 }  // namespace edwards::server

@@ -264,7 +264,6 @@ Status analysis_inputs(grpc::ServerContext* context, const Store& store,
 
 Status JobsService::SubmitJob(grpc::ServerContext* context, const v1::SubmitJobRequest* request,
                               v1::Job* response) {
-  if (Status s = c_.auth.check(*context); !s.ok()) return s;
   if (c_.stopping.load()) return {StatusCode::UNAVAILABLE, "the server is stopping"};
   if (request->request_id().size() > kMaxRequestIdLength) {
     return invalid_argument(context, "request_id", "longer than 200 characters");
@@ -386,7 +385,6 @@ Status JobsService::ListJobs(grpc::ServerContext* context, const v1::ListJobsReq
 
 Status JobsService::CancelJob(grpc::ServerContext* context, const v1::CancelJobRequest* request,
                               v1::Job* response) {
-  if (Status s = c_.auth.check(*context); !s.ok()) return s;
   JobRecord job;
   if (Status s = find_job(context, c_.store, "name", request->name(), job); !s.ok()) return s;
   if (is_terminal(job.state)) {

@@ -26,13 +26,12 @@ struct Limits {
   std::int64_t max_bootstrap_taps = 20'000'000;
 };
 
-// What the services share: the store, the queue and workers, the token check, and whether
-// the server is stopping (streams end then).
+// What the services share: the store, the queue and workers, and whether the server is
+// stopping (streams end then). The token check is not theirs: TokenInterceptorFactory.
 struct ServiceContext {
   Store& store;
   JobQueue& queue;
   WorkerPool& workers;
-  const TokenAuth& auth;
   Limits limits;
   const std::atomic<bool>& stopping;
 };

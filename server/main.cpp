@@ -56,7 +56,7 @@ int serve(const Options& o, const sigset_t& signals) {
   edwards::server::WorkerPool workers(store, queue, o.workers, stopping);
   edwards::server::Limits limits;
   limits.max_grains = o.max_grains;
-  const edwards::server::ServiceContext context{store, queue, workers, auth, limits, stopping};
+  const edwards::server::ServiceContext context{store, queue, workers, limits, stopping};
   edwards::server::JobsService jobs(context);
   edwards::server::ResultsService results(context);
 
@@ -69,6 +69,7 @@ int serve(const Options& o, const sigset_t& signals) {
   builder.SetMaxReceiveMessageSize(static_cast<int>(limits.max_scene_bytes) + (64 << 10));
   builder.RegisterService(&jobs);
   builder.RegisterService(&results);
+  edwards::server::add_token_check(builder, auth);
   const std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     log_line("cannot listen on " + o.grpc_address);

@@ -402,22 +402,36 @@ TEST_F(ServerTest, SubmitAndCancelNeedTheToken) {
   EXPECT_EQ(submit("").first.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(submit("Bearer wrong").first.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(submit("s3cret").first.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  {
+    // A refused request is not looked at: no field named for a bad scene.
+    grpc::ClientContext context;
+    v1::SubmitJobRequest request;
+    request.set_scene_json("{\"grains\": 1}");
+    v1::Job job;
+    EXPECT_EQ(jobs->SubmitJob(&context, request, &job).error_code(),
+              grpc::StatusCode::UNAUTHENTICATED);
+    EXPECT_EQ(trailing_field(context), "");
+  }
   const auto [status, job] = submit("Bearer s3cret");
   ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(job.id(), "1");  // the refused submits stored nothing
   {
     grpc::ClientContext context;
     v1::CancelJobRequest request;
     request.set_name(job.name());
     v1::Job out;
-    EXPECT_EQ(jobs->CancelJob(&context, request, &out).error_code(),
-              grpc::StatusCode::UNAUTHENTICATED);
+    const grpc::Status refused = jobs->CancelJob(&context, request, &out);
+    EXPECT_EQ(refused.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+    EXPECT_EQ(refused.error_message(), "missing authorization: Bearer TOKEN metadata");
   }
-  // Reading needs no token.
+  // Reading needs no token; the job was not cancelled.
   grpc::ClientContext context;
-  v1::GetJobRequest request;
-  request.set_name(job.name());
-  v1::Job out;
-  EXPECT_TRUE(jobs->GetJob(&context, request, &out).ok());
+  v1::ListJobsRequest request;
+  v1::ListJobsResponse out;
+  ASSERT_TRUE(jobs->ListJobs(&context, request, &out).ok());
+  ASSERT_EQ(out.jobs_size(), 1);
+  EXPECT_NE(out.jobs(0).state(), v1::Job::CANCELLED);
+  EXPECT_TRUE(test_support::wait_for_taps(*jobs, job.name(), 1, 60));
 }
 
 TEST_F(ServerTest, KilledDuringARunResumesToTheUninterruptedSeries) {

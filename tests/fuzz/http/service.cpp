@@ -93,13 +93,14 @@ Service::Service() : dir_(fresh_directory()), scene_(nlohmann::json::parse(kScen
   store_.emplace((dir_ / "server.sqlite").string());
   seed();
   workers_.emplace(*store_, queue_, 0, stopping_);
-  const server::ServiceContext context{*store_, queue_, *workers_, auth_, limits(), stopping_};
+  const server::ServiceContext context{*store_, queue_, *workers_, limits(), stopping_};
   jobs_.emplace(context);
   results_.emplace(context);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::ServerBuilder builder;
   builder.RegisterService(&*jobs_);
   builder.RegisterService(&*results_);
+  server::add_token_check(builder, auth_);
   grpc_ = builder.BuildAndStart();
   if (!grpc_) throw std::runtime_error("cannot start the in-process gRPC server");
   grpc_->GetHealthCheckService()->SetServingStatus(true);
