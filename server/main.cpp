@@ -35,6 +35,7 @@ struct Options {
   std::string token_file;
   int max_queued = 1000;
   int max_grains = 20000;
+  int worker_nice = 0;
 };
 
 int serve(const Options& o, const sigset_t& signals) {
@@ -53,7 +54,7 @@ int serve(const Options& o, const sigset_t& signals) {
                                               : edwards::server::TokenAuth::from_file(o.token_file);
 
   std::atomic<bool> stopping{false};
-  edwards::server::WorkerPool workers(store, queue, o.workers, stopping);
+  edwards::server::WorkerPool workers(store, queue, o.workers, stopping, o.worker_nice);
   edwards::server::Limits limits;
   limits.max_grains = o.max_grains;
   const edwards::server::ServiceContext context{store, queue, workers, limits, stopping};
@@ -148,6 +149,10 @@ int main(int argc, char** argv) {
   app.add_option("--workers", o.workers, "jobs run at once")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--worker-nice", o.worker_nice,
+                 "nice value of the worker threads (0-19): reads get the cores first")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 19));
   app.add_option("--token-file", o.token_file,
                  "file holding the bearer token that submit and cancel need");
   app.add_option("--max-queued", o.max_queued, "queued jobs before submit is refused")

@@ -1,5 +1,9 @@
 #include "server/worker_pool.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <exception>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -20,9 +24,19 @@ std::string job_label(std::int64_t id) { return "job " + std::to_string(id); }
 
 }  // namespace
 
-WorkerPool::WorkerPool(Store& store, JobQueue& queue, int workers, const std::atomic<bool>& stop)
+WorkerPool::WorkerPool(Store& store, JobQueue& queue, int workers, const std::atomic<bool>& stop,
+                       int nice)
     : store_(store), queue_(queue), stop_(stop) {
-  for (int i = 0; i < workers; ++i) threads_.emplace_back([this] { work(); });
+  for (int i = 0; i < workers; ++i) {
+    threads_.emplace_back([this, nice] {
+      // On Linux PRIO_PROCESS with a thread id sets that thread's nice value alone.
+      if (nice > 0 &&
+          setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), nice) != 0) {
+        log_line("cannot set the workers' nice value to " + std::to_string(nice));
+      }
+      work();
+    });
+  }
 }
 
 WorkerPool::~WorkerPool() { join(); }

@@ -37,8 +37,10 @@ struct WorkTotals {
 // measured again, so the series is the one of an uninterrupted run.
 class WorkerPool {
  public:
-  // `stop` (set on SIGTERM) makes running jobs checkpoint and go back to QUEUED.
-  WorkerPool(Store& store, JobQueue& queue, int workers, const std::atomic<bool>& stop);
+  // `stop` (set on SIGTERM) makes running jobs checkpoint and go back to QUEUED. `nice` > 0:
+  // the worker threads run at that nice value (Linux: per thread), below the RPC threads.
+  WorkerPool(Store& store, JobQueue& queue, int workers, const std::atomic<bool>& stop,
+             int nice = 0);
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
