@@ -26,6 +26,7 @@ class ServerProcess {
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   const std::string& address() const { return address_; }
+  int pid() const { return pid_; }
   // HOST:PORT of the HTTP gateway, when ARGS hold --http.
   const std::string& http_address() const { return http_address_; }
   std::shared_ptr<grpc::Channel> channel() const;
