@@ -30,12 +30,12 @@ class Endpoint {
 };
 
 struct LoadOptions {
-  int clients = 64;        // half gRPC, half HTTP
-  int requests = 10000;    // in all, watch streams and submits included
-  int watchers = 8;        // of the clients: each opens WatchJob streams on the running jobs
-  int submits = 8;         // new jobs (each sent twice with its request_id: one job)
-  int cancels = 4;         // of the submitted jobs
-  int submit_every = 0;    // a submit every this many requests; 0: spread over `requests`
+  int clients = 64;      // half gRPC, half HTTP
+  int requests = 10000;  // in all, watch streams and submits included
+  int watchers = 8;      // of the clients: each opens WatchJob streams on the running jobs
+  int submits = 8;       // new jobs (each sent twice with its request_id: one job)
+  int cancels = 4;       // of the submitted jobs
+  int submit_every = 0;  // a submit every this many requests; 0: spread over `requests`
   // Each client pauses between its requests, uniformly 0 to twice this (a person's page or
   // script does not ask back to back); 0: none, the server saturated.
   std::chrono::milliseconds think{20};
