@@ -35,6 +35,7 @@ struct Options {
   std::string token_file;
   int max_queued = 1000;
   int max_grains = 20000;
+  int worker_nice = 0;
 };
 
 int serve(const Options& o, const sigset_t& signals) {
@@ -53,10 +54,10 @@ int serve(const Options& o, const sigset_t& signals) {
                                               : edwards::server::TokenAuth::from_file(o.token_file);
 
   std::atomic<bool> stopping{false};
-  edwards::server::WorkerPool workers(store, queue, o.workers, stopping);
+  edwards::server::WorkerPool workers(store, queue, o.workers, stopping, o.worker_nice);
   edwards::server::Limits limits;
   limits.max_grains = o.max_grains;
-  const edwards::server::ServiceContext context{store, queue, workers, auth, limits, stopping};
+  const edwards::server::ServiceContext context{store, queue, workers, limits, stopping};
   edwards::server::JobsService jobs(context);
   edwards::server::ResultsService results(context);
 
@@ -69,6 +70,7 @@ int serve(const Options& o, const sigset_t& signals) {
   builder.SetMaxReceiveMessageSize(static_cast<int>(limits.max_scene_bytes) + (64 << 10));
   builder.RegisterService(&jobs);
   builder.RegisterService(&results);
+  edwards::server::add_token_check(builder, auth);
   const std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     log_line("cannot listen on " + o.grpc_address);
@@ -116,6 +118,7 @@ int serve(const Options& o, const sigset_t& signals) {
     server->GetHealthCheckService()->SetServingStatus(false);
     if (http) http->stop();
     stopping.store(true);
+    store.wake_all();  // WatchJob streams end now
     queue.close();
     workers.join();
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
@@ -146,6 +149,10 @@ int main(int argc, char** argv) {
   app.add_option("--workers", o.workers, "jobs run at once")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--worker-nice", o.worker_nice,
+                 "nice value of the worker threads (0-19): reads get the cores first")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 19));
   app.add_option("--token-file", o.token_file,
                  "file holding the bearer token that submit and cancel need");
   app.add_option("--max-queued", o.max_queued, "queued jobs before submit is refused")
