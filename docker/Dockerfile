@@ -19,6 +19,7 @@ RUN apt-get update \
 WORKDIR /src
 # Only what the two targets need, so edits to docs, tests or scenes keep the build cached.
 COPY CMakeLists.txt ./
+COPY cmake cmake
 COPY engine engine
 COPY storage storage
 COPY client client
