@@ -48,19 +48,10 @@ find_package(Boost REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 
-# The version string stored with every run (scene, seed, code version). A source tree without
-# .git (the container build, docker/Dockerfile) passes -DEDWARDS_GIT_DESCRIBE=... instead.
-set(EDWARDS_GIT_DESCRIBE "" CACHE STRING "Version suffix; empty: git describe")
-if(NOT EDWARDS_GIT_DESCRIBE)
-  execute_process(COMMAND git describe --always --dirty --tags
-                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                  OUTPUT_VARIABLE EDWARDS_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
-                  ERROR_QUIET)
-endif()
-if(NOT EDWARDS_GIT_DESCRIBE)
-  set(EDWARDS_GIT_DESCRIBE "unknown")
-endif()
-set(EDWARDS_VERSION_STRING "${PROJECT_VERSION}+${EDWARDS_GIT_DESCRIBE}")
+# The version string stored with every run (scene, seed, code version), computed at every build
+# by cmake/version.cmake (engine/CMakeLists.txt). A source tree without .git (the container build,
+# docker/Dockerfile) passes -DEDWARDS_GIT_DESCRIBE=... instead.
+set(EDWARDS_GIT_DESCRIBE "" CACHE STRING "Version suffix; empty: git describe at build time")
 
 include(cmake/layers.cmake)
 add_subdirectory(engine)

@@ -15,9 +15,19 @@ file(GLOB EDWARDS_EXPERIMENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DI
 add_library(edwards_experiment STATIC ${EDWARDS_EXPERIMENT_SOURCES}
                                       ${CMAKE_CURRENT_SOURCE_DIR}/version.cpp)
 edwards_layer(edwards_experiment experiment)
-# On version.cpp alone: the string changes with every commit, and nothing else needs it.
+# The version header is rewritten at every build (cmake/version.cmake), so a commit followed by
+# a rebuild records the new commit; only version.cpp includes it.
+set(EDWARDS_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/edwards_version.h)
+add_custom_target(edwards_version_header
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${EDWARDS_VERSION_HEADER}
+          -DPROJECT_VERSION=${PROJECT_VERSION} -DGIT_DESCRIBE=${EDWARDS_GIT_DESCRIBE}
+          -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${EDWARDS_VERSION_HEADER}
+  COMMENT "" VERBATIM)
+add_dependencies(edwards_experiment edwards_version_header)
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/version.cpp PROPERTIES
-                            COMPILE_DEFINITIONS EDWARDS_VERSION_STRING="${EDWARDS_VERSION_STRING}")
+                            INCLUDE_DIRECTORIES ${CMAKE_CURRENT_BINARY_DIR}/generated
+                            OBJECT_DEPENDS ${EDWARDS_VERSION_HEADER})
 target_link_libraries(edwards_experiment PUBLIC edwards_dynamics nlohmann_json::nlohmann_json
                       PRIVATE edwards_warnings)
 
