@@ -133,7 +133,8 @@ void World::body_vertices(int i, std::vector<Vec2>& out) const {
   double c = 0.0;
   sin_cos(angle(i), sn, c);  // as update_vertices, so the two agree bit for bit
   out.resize(s.vertices.size());
-  for (std::size_t k = 0; k < s.vertices.size(); ++k) out[k] = x + rotate(s.vertices[k], c, sn);
+  place_polygon(s.vertices.data(), static_cast<std::uint32_t>(s.vertices.size()), x, c, sn,
+                out.data());
 }
 
 double World::kinetic_energy() const {
@@ -254,15 +255,8 @@ void World::update_vertices(std::size_t begin, std::size_t end) {
     double s = 0.0;
     double c = 0.0;
     sin_cos(a[i], s, c);
-    const Vec2 centre{x[i], y[i]};
-    const Vec2* local = shape_vertices_.data() + local_vertex_offset_[i];
-    Vec2* out = world_vertices_.data() + vertex_offset_[i];
-    const std::uint32_t m = vertex_count_[i];
-    if (m == 10) {  // decagons, the paper's grains: a fixed trip count, unrolled
-      for (std::uint32_t k = 0; k < 10; ++k) out[k] = centre + rotate(local[k], c, s);
-    } else {
-      for (std::uint32_t k = 0; k < m; ++k) out[k] = centre + rotate(local[k], c, s);
-    }
+    place_polygon(shape_vertices_.data() + local_vertex_offset_[i], vertex_count_[i],
+                  Vec2{x[i], y[i]}, c, s, world_vertices_.data() + vertex_offset_[i]);
   }
 }
 
@@ -313,7 +307,8 @@ void World::build_incidence() {
     incidence_[cursor[p.i]++] = static_cast<std::uint32_t>(2 * c);
     if (p.j < n) incidence_[cursor[p.j]++] = static_cast<std::uint32_t>(2 * c + 1);
   }
-  loads_.assign(contacts_.size(), ContactLoad{});
+  outputs_.assign(contacts_.size(), ContactOutput{});
+  loads_.assign(2 * contacts_.size(), ContactLoad{});
 
   // Bodies are numbered from the floor up (placement), so a contiguous share of them is a
   // layer of the pile: a member then mostly reads vertices it computed itself.
@@ -364,7 +359,7 @@ void World::check_container() const {
 
 World::ContactFault World::evaluate_contact(std::size_t index) {
   ContactRecord& c = contacts_[index];
-  ContactLoad& load = loads_[index];
+  ContactLoad* load = &loads_[2 * index];  // on i, on j
   const std::size_t n = shape_of_body_.size();
   const double* x = state_.r[0].data();
   const double* y = x + n;
@@ -375,10 +370,12 @@ World::ContactFault World::evaluate_contact(std::size_t index) {
   const std::uint32_t j = c.pair.j;
   const bool wall = j >= n;
   const Vec2 xi{x[i], y[i]};
+  // j's load is i's negated, zeros included (-0.0, as the sums always had it).
   auto apart = [&] {
     c.touching = false;
     c.history = ContactHistory{};
-    load = ContactLoad{};
+    load[0] = ContactLoad{};
+    load[1] = ContactLoad{-0.0, -0.0, -0.0};
     return ContactFault::kNone;
   };
   Vec2 xj;
@@ -420,14 +417,11 @@ World::ContactFault World::evaluate_contact(std::size_t index) {
   const ContactForce f =
       contact_force(config_.material, c.coefficients, k, config_.time_step, c.history);
   c.touching = true;
-  c.overlap_area = ov.area;
-  c.point = s;
-  c.normal = normal;
-  c.force = f;
-  // Force on i; j gets the opposite.
+  outputs_[index] = ContactOutput{ov.area, s, normal, f};
+  // Force on i; j gets the opposite, and the torque of the opposite about its centre.
   const Vec2 force_i = -f.normal * normal - f.tangential * tangent;
-  load = ContactLoad{
-      force_i.x, force_i.y, {cross(arm_i, force_i), wall ? 0.0 : cross(s - xj, force_i)}};
+  load[0] = ContactLoad{force_i.x, force_i.y, cross(arm_i, force_i)};
+  load[1] = ContactLoad{-force_i.x, -force_i.y, wall ? -0.0 : -cross(s - xj, force_i)};
   return ContactFault::kNone;
 }
 
@@ -498,14 +492,10 @@ void World::compute_accelerations(Vec2 gravity) {
       double fy = 0.0;
       double torque = 0.0;
       for (std::uint32_t e = incidence_offset_[b]; e < incidence_offset_[b + 1]; ++e) {
-        // As body j, minus the load: adding -1 x a is subtracting a, to the bit.
-        constexpr double kSign[2] = {1.0, -1.0};  // a table, not a mispredicted branch
-        const std::uint32_t role = incidence_[e] & 1U;
-        const double sign = kSign[role];
-        const ContactLoad& load = loads_[incidence_[e] >> 1];
-        fx += sign * load.fx;
-        fy += sign * load.fy;
-        torque += sign * load.torque[role];
+        const ContactLoad& load = loads_[incidence_[e]];
+        fx += load.fx;
+        fy += load.fy;
+        torque += load.torque;
       }
       ax[b] = fx * inverse_mass[b] + gravity.x;
       ay[b] = fy * inverse_mass[b] + gravity.y;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/dynamics/broad_phase.h"
+#include "engine/dynamics/contact.h"
 #include "engine/dynamics/contact_law.h"
 #include "engine/dynamics/integrator.h"
 #include "engine/dynamics/thread_team.h"
@@ -41,21 +42,6 @@ struct Wall {
   std::array<Vec2, 4> vertices;  // counter-clockwise
   Vec2 centre;
   Aabb box;
-};
-
-// One candidate pair of the broad phase and, while the two touch, their contact.
-struct ContactRecord {
-  BodyPair pair;
-  PairCoefficients coefficients;  // of the pair, set when the record is made
-  double max_overlap_area = 0.0;  // deeper stops the run (max_overlap_fraction of the smaller)
-  ContactHistory history;
-  OverlapCache cache;
-  bool touching = false;
-  // Of the last force evaluation, for measurements and snapshots:
-  double overlap_area = 0.0;
-  Vec2 point;   // contact point s, midpoint of c1 c2
-  Vec2 normal;  // unit, from i to j
-  ContactForce force;
 };
 
 // Most threads one world may step with.
@@ -121,7 +107,10 @@ class World {
   // Vertices of body i at its current (corrected) position.
   void body_vertices(int i, std::vector<Vec2>& out) const;
   double kinetic_energy() const;
+  // The candidate pairs, and (same index, valid where the record is touching) what the last
+  // step found at each.
   const std::vector<ContactRecord>& contacts() const { return contacts_; }
+  const std::vector<ContactOutput>& contact_outputs() const { return outputs_; }
   int touching_contact_count() const;
   std::uint64_t broad_phase_rebuilds() const { return broad_phase_.rebuild_count(); }
 
@@ -209,16 +198,13 @@ class World {
   BroadPhase broad_phase_;
   std::vector<ContactRecord> contacts_;
   std::vector<ContactRecord> contacts_scratch_;
-  // Per step, of each contact (hot: written by the contact pass, each contact to its own
-  // entry so that threads never write near each other; read by the force sums).
-  struct ContactLoad {
-    double fx = 0.0;  // force on i; j gets the opposite (zero when not touching)
-    double fy = 0.0;
-    std::array<double, 2> torque{};  // on i, and cross(s - x_j, force on i), taken from j's
-  };
+  // Per step, of each contact: the outputs for measurements, and the loads on its two bodies
+  // (entries 2 c and 2 c + 1), each contact writing only its own entries so that threads never
+  // write near each other; the force sums read the loads.
+  std::vector<ContactOutput> outputs_;
   std::vector<ContactLoad> loads_;
-  // The contacts of each body in contact order: entries 2 c + (1 if the body is the pair's
-  // j), body b's from incidence_offset_[b] to incidence_offset_[b + 1].
+  // The loads on each body in contact order: entries 2 c + (1 if the body is the pair's j) of
+  // loads_, body b's from incidence_offset_[b] to incidence_offset_[b + 1].
   std::vector<std::uint32_t> incidence_offset_;
   std::vector<std::uint32_t> incidence_;
   // Member m of the team owns bodies [body_share_[m], body_share_[m + 1]) and the contacts

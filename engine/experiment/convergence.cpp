@@ -39,10 +39,12 @@ class BounceMonitor {
     const auto n = static_cast<std::uint32_t>(world.body_count());
     int touching = 0;
     Vec2 normal;
-    for (const ContactRecord& c : world.contacts()) {
+    for (std::size_t k = 0; k < world.contacts().size(); ++k) {
+      const ContactRecord& c = world.contacts()[k];
+      const ContactOutput& o = world.contact_outputs()[k];
       if (c.touching && c.pair.j >= n) {
         ++touching;
-        normal = c.normal;
+        normal = o.normal;
       }
     }
     if (touching > 1) {

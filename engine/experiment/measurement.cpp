@@ -28,8 +28,6 @@ VolumeFraction measure_volume_fraction(const World& world, const TestVolume& squ
   return VolumeFraction{(left + right) / (2.0 * half_area), left / half_area, right / half_area};
 }
 
-
-
 std::array<double, 4> measure_stress(const World& world, const TestVolume& square) {
   const auto n = static_cast<std::uint32_t>(world.body_count());
   auto inside = [&](std::uint32_t b) {
@@ -45,11 +43,13 @@ std::array<double, 4> measure_stress(const World& world, const TestVolume& squar
     s[2] += branch.y * force.x;
     s[3] += branch.y * force.y;
   };
-  for (const ContactRecord& c : world.contacts()) {
+  for (std::size_t k = 0; k < world.contacts().size(); ++k) {
+    const ContactRecord& c = world.contacts()[k];
+    const ContactOutput& o = world.contact_outputs()[k];
     if (!c.touching) continue;
-    const Vec2 on_i = -c.force.normal * c.normal - c.force.tangential * perp(c.normal);
-    if (inside(c.pair.i)) add(c.pair.i, c.point, on_i);
-    if (c.pair.j < n && inside(c.pair.j)) add(c.pair.j, c.point, -on_i);
+    const Vec2 on_i = -o.force.normal * o.normal - o.force.tangential * perp(o.normal);
+    if (inside(c.pair.i)) add(c.pair.i, o.point, on_i);
+    if (c.pair.j < n && inside(c.pair.j)) add(c.pair.j, o.point, -on_i);
   }
   return s;
 }

@@ -131,17 +131,19 @@ void write_vtk_snapshot(const World& world, const std::string& path) {
   CellArrays lines_data;
   CellArrays polys_data;
 
-  for (const ContactRecord& c : world.contacts()) {
+  for (std::size_t k = 0; k < world.contacts().size(); ++k) {
+    const ContactRecord& c = world.contacts()[k];
+    const ContactOutput& o = world.contact_outputs()[k];
     if (!c.touching) continue;
     const auto i = static_cast<int>(c.pair.i);
     const auto j = static_cast<int>(c.pair.j);
-    const Vec2 f = -c.force.normal * c.normal - c.force.tangential * perp(c.normal);
+    const Vec2 f = -o.force.normal * o.normal - o.force.tangential * perp(o.normal);
     if (j < n) {
-      lines.add(points, {world.position(i), c.point, world.position(j)});
+      lines.add(points, {world.position(i), o.point, world.position(j)});
     } else {
-      lines.add(points, {world.position(i), c.point});
+      lines.add(points, {world.position(i), o.point});
     }
-    lines_data.add(-1, 0, 1, 0.0, 0, {}, 0.0, c.force.normal, c.force.tangential, f);
+    lines_data.add(-1, 0, 1, 0.0, 0, {}, 0.0, o.force.normal, o.force.tangential, f);
   }
 
   std::vector<Vec2> vertices;

@@ -11,8 +11,9 @@ namespace edwards {
 // warm start in the spirit of Lin-Canny). It never changes the result, only the work done:
 // convex_overlap gives the same numbers with a fresh cache.
 struct OverlapCache {
-  // Last separating axis: an edge index of p (axis_of_p) or of q, or -1 if none known.
-  std::int16_t separating_edge = -1;
+  // Last separating axis: an edge index of p (axis_of_p) or of q, or -1 if none known. Bytes
+  // only (edges < kMaxPolygonVertices = 64), so that a contact record fits one cache line.
+  std::int8_t separating_edge = -1;
   bool axis_of_p = true;
   // Last light contact's crossing edges (p's edge where p enters q, p's edge where it leaves,
   // q's edge where q enters p, q's edge where it leaves), or -1: a guess that is verified.

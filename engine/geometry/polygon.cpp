@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/geometry/lanes.h"
+
 namespace edwards {
 namespace {
 
@@ -111,6 +113,18 @@ bool is_convex_ccw(std::span<const Vec2> vertices) {
     turning += std::atan2(turn, dot(e1, e2));
   }
   return std::abs(turning - 2.0 * std::numbers::pi) < 1e-6;
+}
+
+void place_polygon(const Vec2* local, std::uint32_t count, Vec2 centre, double c, double s,
+                   Vec2* out) {
+  using namespace lanes;
+  const D2 o = load(centre);
+  const D2 turn_x = pair(c, s);   // what x contributes: (c x, s x)
+  const D2 turn_y = pair(-s, c);  // what y contributes: (-s y, c y)
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const D2 a = load(local[k]);
+    store(o + (turn_x * lows(a, a) + turn_y * highs(a, a)), out[k]);
+  }
 }
 
 }  // namespace edwards

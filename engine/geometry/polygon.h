@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -30,6 +31,12 @@ double polygon_inertia(std::span<const Vec2> vertices, double density);
 // Moment of inertia of a regular n-gon of mass m and circumradius R about its centre:
 // J = m R^2 (1 + 2 cos^2(pi/n)) / 6 (docs/physics.md).
 double regular_polygon_inertia(int sides, double circumradius, double mass);
+
+// The polygon `local` (body coordinates) placed at `centre` and turned by the angle whose cosine
+// and sine are c and s: out[k] = centre + rotate(local[k], c, s), to the bit (in SSE2 lanes:
+// -s y added is s y subtracted, exactly). The vertex update of every step.
+void place_polygon(const Vec2* local, std::uint32_t count, Vec2 centre, double c, double s,
+                   Vec2* out);
 
 // True if the vertices form a strictly convex polygon in counter-clockwise order
 // (no three consecutive vertices collinear, no repeated vertex).

@@ -369,7 +369,7 @@ class Generator {
       if (x < 0.8) return static_cast<std::int8_t>(-1);
       return static_cast<std::int8_t>(integer(-128, 127));
     };
-    c.separating_edge = static_cast<std::int16_t>(uniform() < 0.5 ? -1 : integer(-3, 70));
+    c.separating_edge = static_cast<std::int8_t>(uniform() < 0.5 ? -1 : integer(-3, 70));
     c.axis_of_p = uniform() < 0.5;
     c.lens_p_in = byte();
     c.lens_p_out = byte();
@@ -624,7 +624,7 @@ inline bool compare_with_reference(std::uint64_t seed, long configurations, Coun
 // rounding steps of its margin, which random pairs almost never reach.
 
 inline std::uint64_t cache_key(const OverlapCache& c) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint16_t>(c.separating_edge)) << 40) |
+  return (static_cast<std::uint64_t>(static_cast<std::uint8_t>(c.separating_edge)) << 40) |
          (static_cast<std::uint64_t>(c.axis_of_p) << 32) |
          (static_cast<std::uint64_t>(static_cast<std::uint8_t>(c.lens_p_in)) << 24) |
          (static_cast<std::uint64_t>(static_cast<std::uint8_t>(c.lens_p_out)) << 16) |

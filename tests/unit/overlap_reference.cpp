@@ -281,7 +281,7 @@ Overlap clip_overlap(std::span<const Vec2> subject, std::span<const Vec2> clippe
     const ClipResult r = clip_half_plane(*current, a, e, *spare, inside);
     if (r == ClipResult::kEmpty) {
       // Likely a separating axis: worth remembering, as the warm start verifies it first.
-      cache = {static_cast<std::int16_t>(j), !subject_is_p};
+      cache = {static_cast<std::int8_t>(j), !subject_is_p};
       return {};
     }
     // The separating-axis test of this edge: before the first cut the vertex found inside is
@@ -289,7 +289,7 @@ Overlap clip_overlap(std::span<const Vec2> subject, std::span<const Vec2> clippe
     if (!cut && inside >= 0) witness = inside;
     witness = vertex_inside_edge(clipper, j, subject, witness);
     if (witness < 0) {
-      cache = {static_cast<std::int16_t>(j), !subject_is_p};
+      cache = {static_cast<std::int8_t>(j), !subject_is_p};
       return {};
     }
     if (r == ClipResult::kClipped) {
@@ -645,7 +645,7 @@ Overlap full_overlap(std::span<const Vec2> p, std::span<const Vec2> q, double sc
   const std::span<const Vec2> clipper = subject_is_p ? q : p;
   const int edge = find_separating_edge(subject, clipper);
   if (edge >= 0) {
-    cache = {static_cast<std::int16_t>(edge), subject_is_p};
+    cache = {static_cast<std::int8_t>(edge), subject_is_p};
     return {};
   }
   if (find_lens(p, q, margin, lens, result)) {

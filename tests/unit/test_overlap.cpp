@@ -360,7 +360,7 @@ TEST(OverlapCache, NeverChangesTheResult) {
       const Overlap with_cache = convex_overlap(p, q, cache);
       const Overlap fresh = convex_overlap(p, q);
       ASSERT_TRUE(bit_identical(with_cache, fresh)) << pair << " " << step;
-      OverlapCache stale{static_cast<std::int16_t>(step % 3), step % 2 == 0};
+      OverlapCache stale{static_cast<std::int8_t>(step % 3), step % 2 == 0};
       ASSERT_TRUE(bit_identical(convex_overlap(p, q, stale), fresh));
       warm_hits += warm && fresh.area == 0.0;
       contacts += fresh.area > 0.0;

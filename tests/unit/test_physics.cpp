@@ -277,11 +277,13 @@ TEST(Column, TwentyGrainsRestOnTheFloorWithTheirWholeWeight) {
   const double weight = 20.0 * w.shape(0).mass * 9.81;
   double wall_force_y = 0.0;
   const auto n = static_cast<std::uint32_t>(w.body_count());
-  for (const ContactRecord& contact : w.contacts()) {
+  for (std::size_t k = 0; k < w.contacts().size(); ++k) {
+    const ContactRecord& contact = w.contacts()[k];
+    const ContactOutput& o = w.contact_outputs()[k];
     if (!contact.touching || contact.pair.j < n) continue;
     // The force on the grain i is -F_perp n - F_par t; the walls carry the opposite.
-    const Vec2 t = perp(contact.normal);
-    wall_force_y += (contact.force.normal * contact.normal + contact.force.tangential * t).y;
+    const Vec2 t = perp(o.normal);
+    wall_force_y += (o.force.normal * o.normal + o.force.tangential * t).y;
   }
   // Static equilibrium: the walls carry the whole weight; the residual motion bounds the error.
   EXPECT_NEAR(-wall_force_y, weight, 1e-4 * weight);
@@ -301,12 +303,14 @@ TEST(Contact, NearParallelEdgesSlideSmoothly) {
   double previous_normal_y = 1.0;
   for (int k = 0; k < 5000; ++k) {
     w.step({0.0, -9.81});
-    for (const ContactRecord& c : w.contacts()) {
+    for (std::size_t r = 0; r < w.contacts().size(); ++r) {
+      const ContactRecord& c = w.contacts()[r];
+      const ContactOutput& o = w.contact_outputs()[r];
       if (!c.touching || c.pair.j != 1) continue;
-      ASSERT_TRUE(std::isfinite(c.force.normal));
-      EXPECT_GT(std::abs(c.normal.y), 0.999);
-      EXPECT_GT(c.normal.y * previous_normal_y, 0.0) << "the normal flipped at step " << k;
-      previous_normal_y = c.normal.y;
+      ASSERT_TRUE(std::isfinite(o.force.normal));
+      EXPECT_GT(std::abs(o.normal.y), 0.999);
+      EXPECT_GT(o.normal.y * previous_normal_y, 0.0) << "the normal flipped at step " << k;
+      previous_normal_y = o.normal.y;
     }
   }
   EXPECT_GT(w.position(1).x, 0.003);

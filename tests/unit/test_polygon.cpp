@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -135,6 +138,29 @@ TEST(IsConvexCcw, AcceptsConvexRejectsTheRest) {
   EXPECT_FALSE(is_convex_ccw(star));
   EXPECT_FALSE(is_convex_ccw(
       std::vector<Vec2>{{0, 0}, {1, 0}, {std::numeric_limits<double>::quiet_NaN(), 1}}));
+}
+
+// The vertex update in lanes must give exactly the scalar centre + rotate(v, c, s): every
+// stored tap series depends on these bits.
+TEST(PlacePolygon, SameBitsAsTheScalarRotation) {
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> coordinate(-1.0, 1.0);
+  std::uniform_real_distribution<double> angle(-100.0, 100.0);
+  for (int trial = 0; trial < 20000; ++trial) {
+    std::vector<Vec2> local = regular_polygon(3 + trial % 12, 0.001 + 0.01 * (trial % 7));
+    const Vec2 centre{coordinate(random), coordinate(random)};
+    const double a = angle(random);
+    const double c = std::cos(a);
+    const double s = std::sin(a);
+    std::vector<Vec2> out(local.size());
+    place_polygon(local.data(), static_cast<std::uint32_t>(local.size()), centre, c, s,
+                  out.data());
+    for (std::size_t k = 0; k < local.size(); ++k) {
+      const Vec2 expected = centre + rotate(local[k], c, s);
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(out[k].x), std::bit_cast<std::uint64_t>(expected.x));
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(out[k].y), std::bit_cast<std::uint64_t>(expected.y));
+    }
+  }
 }
 
 }  // namespace

@@ -126,11 +126,12 @@ TEST(VtkSnapshot, CountsOfPointsCellsAndCellValuesAgree) {
   EXPECT_EQ(a.at("CellData/angular_velocity").values[2], w.angular_velocity(0));
   // The force on i of each contact.
   std::size_t k = 0;
-  for (const ContactRecord& c : w.contacts()) {
-    if (!c.touching) continue;
-    const Vec2 f = -c.force.normal * c.normal - c.force.tangential * perp(c.normal);
-    EXPECT_GT(c.force.normal, 0.0);
-    EXPECT_EQ(a.at("CellData/normal_force").values[k], c.force.normal);
+  for (std::size_t r = 0; r < w.contacts().size(); ++r) {
+    if (!w.contacts()[r].touching) continue;
+    const ContactOutput& o = w.contact_outputs()[r];
+    const Vec2 f = -o.force.normal * o.normal - o.force.tangential * perp(o.normal);
+    EXPECT_GT(o.force.normal, 0.0);
+    EXPECT_EQ(a.at("CellData/normal_force").values[k], o.force.normal);
     EXPECT_EQ(a.at("CellData/force").values[3 * k], f.x);
     EXPECT_EQ(a.at("CellData/force").values[3 * k + 1], f.y);
     ++k;
