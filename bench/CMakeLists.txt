@@ -8,6 +8,8 @@ foreach(src ${EDWARDS_BENCH_SOURCES})
   target_compile_definitions(${name} PRIVATE EDWARDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              EDWARDS_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endforeach()
+# tap_phases also times the stored results (a run file).
+target_link_libraries(tap_phases PRIVATE edwards_storage)
 
 # The service under the load of a group (issue 13): the clients of the integration test
 # (tests/integration/load_driver.cpp) against a fresh edwardsd, and the soak with kill -9.

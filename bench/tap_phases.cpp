@@ -1,19 +1,27 @@
 // Where a tap's steps and time go: excitation (pulse or turn), flight (until the pile's
 // contacts are back), impact (until the motion has died down to a few times the rest speed),
-// relaxation (until the rest check that ends the tap), and what the measurements cost.
+// relaxation (until the rest check that ends the tap), and what the measurements and the
+// stored results (a tap row, a checkpoint in a run file) cost.
 //   build/bin/tap_phases SCENE.json [TAPS] [THREADS]
 // The scene's preparation runs first and is not counted; each tap is sampled at every step.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include "engine/experiment/build_world.h"
+#include "engine/experiment/checkpoint.h"
 #include "engine/experiment/measurement.h"
 #include "engine/experiment/protocol.h"
 #include "engine/experiment/tapping.h"
+#include "engine/version.h"
+#include "storage/run_file.h"
 
 namespace {
 
@@ -166,5 +174,42 @@ int main(int argc, char** argv) {
       "per tap: %.4f s per tap = %.2f %% of the tap%s\n",
       1e6 * phi_cost, 1e6 * ke_cost, 1e6 * stress_cost, checks, measuring,
       100.0 * measuring / (total_wall / taps), sink == 0.0 ? " " : "");
+
+  // What storing costs: a tap row (one SQLite transaction each, as runs commit every tap) and a
+  // checkpoint (the run's state encoded, written with the older ones pruned, every
+  // scene.checkpoint_every taps), into a run file in the temporary folder.
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("tap_phases_" + std::to_string(::getpid()) + ".sqlite"))
+                               .string();
+  double tap_cost = 0.0;
+  double checkpoint_cost = 0.0;
+  std::size_t checkpoint_bytes = 0;
+  {
+    RunFile file = RunFile::create(path, scene.source, scene.seed, version_string());
+    constexpr int kStores = 20;
+    TapRecord row;
+    row.phi = tap_phi.empty() ? 0.0 : tap_phi.back();
+    row.stress = std::array<double, 4>{1.0, 2.0, 3.0, 4.0};
+    t0 = Clock::now();
+    for (int k = 1; k <= kStores; ++k) {
+      row.tap = k;
+      file.on_tap(row);
+    }
+    tap_cost = std::chrono::duration<double>(Clock::now() - t0).count() / kStores;
+    t0 = Clock::now();
+    for (int k = 1; k <= kStores; ++k) {
+      const std::string blob = encode_checkpoint(run.checkpoint());
+      checkpoint_bytes = blob.size();
+      file.on_checkpoint(k, blob);
+    }
+    checkpoint_cost = std::chrono::duration<double>(Clock::now() - t0).count() / kStores;
+  }
+  RunFile::remove(path);
+  const double per_tap = tap_cost + checkpoint_cost / scene.checkpoint_every;
+  std::printf(
+      "storing: a tap row %.2f ms, a checkpoint (%zu bytes) %.2f ms every %d taps: %.4f s per "
+      "tap = %.3f %% of the tap\n",
+      1e3 * tap_cost, checkpoint_bytes, 1e3 * checkpoint_cost, scene.checkpoint_every, per_tap,
+      100.0 * per_tap / (total_wall / taps));
   return 0;
 }
