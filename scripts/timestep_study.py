@@ -10,7 +10,9 @@ discarded, points with fewer than 60 taps left out) and prints, per intensity an
 and σ_φ with 95 % intervals and their differences to the reference setting (gear6 at 5e-6 s,
 or gear6 at 1e-5 s while that is missing, or the first available) in units of the combined
 standard error, β_rel between the protocol's two intensities, the fraction of taps not at
-rest, the mean relaxation time and the steps per tap.
+rest, the mean relaxation time and the steps per tap, and `edwards compare`'s p-values of each
+setting against the reference (Welch's t for the mean, F for the variance, Kolmogorov–Smirnov
+for the shape; docs/analysis.md, "Comparing two series").
 """
 import argparse
 import csv
@@ -54,6 +56,16 @@ def analyze(edwards, series, reference, test_area):
     return {s["name"]: s for s in json.loads(out.stdout)["series"]}
 
 
+def compare(edwards, a, b):
+    """p-values (mean, variance, shape) of point a against point b."""
+    out = subprocess.run([edwards, "compare", taps_path(a), taps_path(b), "--discard",
+                          str(DISCARD), "--json"], capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(out.stderr.strip())
+    d = json.loads(out.stdout)
+    return tuple(d[k]["p_value"] for k in ("mean", "variance", "shape"))
+
+
 def se(ci):
     return (ci[1] - ci[0]) / (2 * 1.959964)
 
@@ -90,6 +102,7 @@ def report(edwards, markdown):
                     "phi_mean": s["phi_mean"], "phi_mean_ci95": s["phi_mean_ci95"],
                     "phi_std": s["phi_std"], "phi_std_ci95": s["phi_std_ci95"],
                     "d_mean": 0.0 if n == ref else d_mean, "d_std": 0.0 if n == ref else d_std,
+                    "p_values": None if n == ref else compare(edwards, n, ref),
                     "not_at_rest": sum(t["at_rest"] == "0" for t in taps) / len(taps),
                     "relaxation": sum(float(t["relaxation_time"]) for t in taps) / len(taps),
                     "steps_per_tap": per_tap})
@@ -111,16 +124,18 @@ def report(edwards, markdown):
                 row["beta_rel"] = beta.get(row["setting"])
     if markdown:
         print("| protocol | intensity | setting | taps | φ̄ (95 % CI) | Δφ̄/SE | σ_φ (95 % CI) | "
-              "Δσ/SE | β_rel high vs low (1/m²) | not at rest | relaxation (s) | steps/tap |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+              "Δσ/SE | p mean / var / shape | β_rel high vs low (1/m²) | not at rest | relaxation (s) | "
+              "steps/tap |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in out:
             b = r.get("beta_rel")
             bt = "" if not b else (f"{b[0]:.0f} ± {b[1]:.0f}" if b[0] is not None else "n/a")
             ref = " (ref)" if r["reference"] else ""
+            pv = "" if not r["p_values"] else " / ".join(f"{v:.2f}" for v in r["p_values"])
             print(f"| {r['protocol']} | {r['intensity']} | {r['setting']}{ref} | {r['n']} | "
                   f"{r['phi_mean']:.5f} [{r['phi_mean_ci95'][0]:.5f}, {r['phi_mean_ci95'][1]:.5f}] | "
                   f"{r['d_mean']:+.2f} | {r['phi_std']:.5f} [{r['phi_std_ci95'][0]:.5f}, "
-                  f"{r['phi_std_ci95'][1]:.5f}] | {r['d_std']:+.2f} | {bt} | "
+                  f"{r['phi_std_ci95'][1]:.5f}] | {r['d_std']:+.2f} | {pv} | {bt} | "
                   f"{100 * r['not_at_rest']:.1f} % | {r['relaxation']:.3f} | "
                   f"{r['steps_per_tap']:.0f} |")
     else:
