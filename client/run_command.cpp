@@ -250,6 +250,17 @@ int run_locally(const RunArgs& args) {
     std::signal(SIGTERM, on_signal);
     if (!args.resume_path.empty()) {
       RunFile run_file = RunFile::open(args.resume_path);
+      if (args.taps > 0) {
+        try {
+          run_file.extend_to(args.taps);
+        } catch (const SceneError& e) {
+          // The flag is what the user gave; the message keeps the scene's key too.
+          std::fprintf(stderr, "edwards: --taps: %s\n", e.what());
+          return 2;
+        }
+        std::fprintf(stderr, "edwards: extending %s to %d taps\n", args.resume_path.c_str(),
+                     args.taps);
+      }
       Scene scene = parse_scene(run_file.scene());
       if (args.threads > 0) scene.threads = args.threads;
       Run run(std::move(scene));
@@ -342,6 +353,11 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--trace-every", args->trace_every, "Trace every K steps")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--snapshot", args->snapshot_path, "Write the final configuration (.vtp)");
+  cmd->add_option("--taps", args->taps,
+                  "With --resume: extend the run to N taps in all (more than it asked for); the "
+                  "series goes on as if the scene had asked for N from the start")
+      ->check(CLI::PositiveNumber)
+      ->needs(resume);
   cmd->add_option("--threads", args->threads,
                   "Threads per step (overrides the scene's `threads`; same results for any count)")
       ->check(CLI::Range(1, kMaxThreads));

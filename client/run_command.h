@@ -18,6 +18,7 @@ struct RunArgs {
   std::string snapshot_path;
   int trace_every = 100;
   int threads = 0;  // > 0: overrides the scene's `threads`
+  int taps = 0;     // > 0 with resume_path: extend the run to this many taps
 };
 
 // Runs locally (progress on stderr, summary on stdout; SIGINT/SIGTERM checkpoint) and returns

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "engine/experiment/run.h"
 #include "storage/segregation_json.h"
 #include "storage/tap_row.h"
 
@@ -206,6 +207,11 @@ RunFile::Status RunFile::status() const {
   sqlite::Statement s = query("SELECT status, message FROM run WHERE id = 1");
   s.step();
   return {status_from_text(s.column_text(0), path()), s.column_text(1)};
+}
+
+void RunFile::extend_to(std::int32_t taps) {
+  const nlohmann::json extended = scene_with_more_taps(scene(), taps);
+  db_.prepare("UPDATE run SET scene = ?1 WHERE id = 1").bind_text(1, extended.dump()).run();
 }
 
 void RunFile::set_status(RunStatus status, const std::string& message) {

@@ -65,6 +65,11 @@ class RunFile : public RunStore {
     RunStatus status = RunStatus::kRunning;
     std::string message;  // why it failed, or empty
   };
+  // Raises the stored scene's protocol.taps to `taps` by the extension rule
+  // (scene_with_more_taps, engine/experiment/run.h; SceneError naming protocol.taps if `taps`
+  // is not more); nothing else stored changes. Resuming then measures the taps after the last.
+  void extend_to(std::int32_t taps);
+
   Status status() const;
   void set_status(RunStatus status, const std::string& message = "");
 

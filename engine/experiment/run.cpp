@@ -38,4 +38,20 @@ Resumption Run::resume_from(RunStore& store) {
   return r;
 }
 
+nlohmann::json scene_with_more_taps(const nlohmann::json& source, std::int32_t taps) {
+  const Scene stored = parse_scene(source);
+  if (stored.protocol.kind == ProtocolKind::kNone) {
+    throw SceneError("protocol.kind", "the run has no tapping protocol, so no taps to add");
+  }
+  if (taps <= stored.protocol.taps) {
+    throw SceneError("protocol.taps", std::to_string(taps) + " is not more than the run's " +
+                                          std::to_string(stored.protocol.taps) +
+                                          " taps (a run is only ever extended)");
+  }
+  nlohmann::json extended = source;
+  extended["protocol"]["taps"] = taps;
+  parse_scene(extended);  // the raised count must be a valid scene too
+  return extended;
+}
+
 }  // namespace edwards

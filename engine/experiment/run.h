@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -57,5 +58,13 @@ class Run {
   World world_;
   TappingRun tapping_;
 };
+
+// The extension rule (more taps for a stored run): the stored scene with protocol.taps raised to
+// `taps`, everything else as stored. A run resumed with it from its last checkpoint goes on
+// exactly as if its scene had asked for `taps` from the start (the run's final checkpoint holds
+// everything the taps after it need; Run.ExtendedRunEqualsALongerRunFromTheStart), so the
+// series keeps growing as one series. Throws SceneError naming protocol.taps when `taps` is not
+// above the stored count, or when the stored scene has no tapping protocol.
+nlohmann::json scene_with_more_taps(const nlohmann::json& source, std::int32_t taps);
 
 }  // namespace edwards

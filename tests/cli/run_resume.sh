@@ -81,6 +81,26 @@ import json; s=json.load(open('scene.json')); s['protocol']={'kind':'none','dura
 cmp t1.csv t2.csv || fail "traces differ"
 head -1 t1.csv | grep -qx "t,id,x,y,angle,vx,vy,omega" || fail "trace header"
 
+# More taps for a finished run (--resume --taps): a 5-tap run extended to 8 gives the 8-tap
+# reference's series; fewer taps are refused naming the flag and the key, and change nothing.
+python3 - scene.json > scene5.json <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); s["protocol"]["taps"] = 5; json.dump(s, sys.stdout)
+PY
+"$bin/edwards" run scene5.json --out ext.sqlite --csv ext.csv > ext.log 2>&1 || fail "5-tap run"
+set +e
+"$bin/edwards" run --resume ext.sqlite --taps 4 > ext_bad.log 2>&1; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "--taps 4 on a 5-tap run: exit $rc"
+grep -q -- "--taps: protocol.taps: 4 is not more than the run's 5 taps" ext_bad.log ||
+  fail "--taps 4: $(cat ext_bad.log)"
+[ "$(sqlite3 ext.sqlite 'select count(*) from taps')" = 5 ] || fail "refused extension lost taps"
+"$bin/edwards" run --resume ext.sqlite --taps 8 --csv ext.csv > ext8.log 2>&1 ||
+  fail "extension: $(cat ext8.log)"
+cmp ref.csv ext.csv || fail "the extended series differs from the 8-tap run's"
+[ "$(sqlite3 ext.sqlite 'select json_extract(scene, "$.protocol.taps") from run')" = 8 ] ||
+  fail "the stored scene does not say 8 taps"
+
 # Snapshot of the finished run.
 "$bin/edwards" snapshot ref.sqlite --out final.vtp > /dev/null || fail "snapshot"
 grep -q "<PolyData>" final.vtp || fail "snapshot is not PolyData"

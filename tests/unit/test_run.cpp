@@ -111,5 +111,58 @@ TEST(Run, AFreshRunFileStartsFromTheBeginning) {
   EXPECT_FALSE(run.tapping().prepared());
 }
 
+// More taps for a finished run: the series goes on as if the scene had asked for them from the
+// start, bit for bit, and only the stored taps count changes.
+TEST(Run, ExtendedRunEqualsALongerRunFromTheStart) {
+  TempDir dir;
+  nlohmann::json longer = small_scene_json();
+  longer["protocol"]["taps"] = 8;
+  std::vector<double> from_the_start;
+  {
+    edwards::Run run(parse_scene(longer));
+    RunFile file =
+        RunFile::create(dir.file("long.sqlite"), run.scene().source, run.scene().seed, "test");
+    TappingOptions o;
+    o.sinks = {&file};
+    ASSERT_EQ(run.tapping().run(o), RunOutcome::kFinished);
+    from_the_start = phi_of(file.taps());
+  }
+  ASSERT_EQ(from_the_start.size(), 8u);
+
+  const std::string path = dir.file("extended.sqlite");
+  run_into(path, 5);  // finishes: the scene asks for 5
+  {
+    RunFile file = RunFile::open(path);
+    ASSERT_EQ(file.taps_stored(), 5);
+    file.extend_to(8);
+    nlohmann::json expected = small_scene_json();
+    expected["protocol"]["taps"] = 8;
+    EXPECT_EQ(file.scene(), expected) << "only protocol.taps changes";
+  }
+  Resumption resumption;
+  EXPECT_EQ(resume_to_end(path, resumption), from_the_start);
+  ASSERT_TRUE(resumption.checkpoint_tap);
+  EXPECT_EQ(*resumption.checkpoint_tap, 5) << "the run goes on from its final checkpoint";
+}
+
+TEST(Run, ExtensionRefusesFewerTapsNamingTheFieldAndKeepsTheRun) {
+  TempDir dir;
+  const std::string path = dir.file("run.sqlite");
+  run_into(path, 5);
+  RunFile file = RunFile::open(path);
+  for (const std::int32_t taps : {5, 3, -1}) {
+    try {
+      file.extend_to(taps);
+      FAIL() << "expected SceneError for " << taps;
+    } catch (const SceneError& e) {
+      EXPECT_EQ(e.field(), "protocol.taps");
+      EXPECT_NE(std::string(e.what()).find("not more than the run's 5 taps"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_EQ(file.scene(), small_scene_json());
+  EXPECT_EQ(file.taps_stored(), 5);
+}
+
 }  // namespace
 }  // namespace edwards
