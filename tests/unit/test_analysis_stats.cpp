@@ -6,28 +6,13 @@
 #include <vector>
 
 #include "engine/analysis/stats.h"
+#include "random_series.h"
 
 namespace edwards::analysis {
 namespace {
 
-std::vector<double> gaussian_sample(std::size_t n, double mu, double sigma, std::mt19937_64& rng) {
-  std::normal_distribution<double> dist(mu, sigma);
-  std::vector<double> x(n);
-  for (double& v : x) v = dist(rng);
-  return x;
-}
-
-// x_t = ρ x_{t-1} + sqrt(1 - ρ²) e_t: unit variance, τ_int = (1 + ρ)/(2 (1 - ρ)).
-std::vector<double> ar1_sample(std::size_t n, double rho, std::mt19937_64& rng) {
-  std::normal_distribution<double> e(0.0, 1.0);
-  std::vector<double> x(n);
-  double v = e(rng);
-  for (std::size_t i = 0; i < n; ++i) {
-    v = rho * v + std::sqrt(1.0 - rho * rho) * e(rng);
-    x[i] = v;
-  }
-  return x;
-}
+using test_support::ar1_sample;
+using test_support::gaussian_sample;
 
 TEST(AnalysisStats, MeanAndStdMatchDirectFormulas) {
   const std::vector<double> x{1.0, 2.0, 4.0, 7.0};

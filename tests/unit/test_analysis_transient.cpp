@@ -8,22 +8,12 @@
 
 #include "engine/analysis/stats.h"
 #include "engine/analysis/transient.h"
+#include "random_series.h"
 
 namespace edwards::analysis {
 namespace {
 
-// x_t = ρ x_{t-1} + sqrt(1 - ρ²) e_t: unit variance; ρ = 0.3 is about the paper pile's lag-1
-// correlation of φ between taps.
-std::vector<double> ar1_sample(std::size_t n, double rho, std::mt19937_64& rng) {
-  std::normal_distribution<double> e(0.0, 1.0);
-  std::vector<double> x(n);
-  double v = e(rng);
-  for (std::size_t i = 0; i < n; ++i) {
-    v = rho * v + std::sqrt(1.0 - rho * rho) * e(rng);
-    x[i] = v;
-  }
-  return x;
-}
+using test_support::ar1_sample;
 
 // MSER written out as defined, O(m²), for comparison with the suffix sums.
 std::size_t mser_direct(const std::vector<double>& x, std::size_t batch) {

@@ -5,28 +5,13 @@
 #include <vector>
 
 #include "engine/analysis/two_sample.h"
+#include "random_series.h"
 
 namespace edwards::analysis {
 namespace {
 
-std::vector<double> normal_sample(std::size_t n, double mu, double sigma, std::mt19937_64& rng) {
-  std::normal_distribution<double> d(mu, sigma);
-  std::vector<double> x(n);
-  for (double& v : x) v = d(rng);
-  return x;
-}
-
-// Unit variance, lag-1 correlation rho.
-std::vector<double> ar1_sample(std::size_t n, double rho, std::mt19937_64& rng) {
-  std::normal_distribution<double> e(0.0, 1.0);
-  std::vector<double> x(n);
-  double v = e(rng);
-  for (double& out : x) {
-    v = rho * v + std::sqrt(1.0 - rho * rho) * e(rng);
-    out = v;
-  }
-  return x;
-}
+using test_support::ar1_sample;
+using test_support::gaussian_sample;
 
 // Tabulated values of the Kolmogorov distribution (e.g. Smirnov 1948; the 5 % and 1 %
 // critical values 1.358 and 1.628 of every statistics table), to 4 digits.
@@ -54,7 +39,7 @@ TEST(TwoSample, KolmogorovSmirnovDistanceByHand) {
 
 TEST(TwoSample, RejectsShortAndConstantSeriesNamingWhich) {
   std::mt19937_64 rng(1);
-  const std::vector<double> ok = normal_sample(50, 0.8, 0.01, rng);
+  const std::vector<double> ok = gaussian_sample(50, 0.8, 0.01, rng);
   const std::vector<double> short_series(19, 0.8);
   const std::vector<double> constant(50, 0.8);
   try {
@@ -76,8 +61,8 @@ TEST(TwoSample, RejectsAtItsLevelUnderTheHypothesis) {
   int variance_rejections = 0;
   int shape_rejections = 0;
   for (int trial = 0; trial < kTrials; ++trial) {
-    const TwoSampleComparison c = compare_two_samples(normal_sample(300, 0.82, 0.003, rng),
-                                                      normal_sample(250, 0.82, 0.003, rng));
+    const TwoSampleComparison c = compare_two_samples(gaussian_sample(300, 0.82, 0.003, rng),
+                                                      gaussian_sample(250, 0.82, 0.003, rng));
     mean_rejections += c.mean.p_value < 0.05;
     variance_rejections += c.variance.p_value < 0.05;
     shape_rejections += c.shape.p_value < 0.05;
@@ -118,10 +103,11 @@ TEST(TwoSample, FindsAShiftAWidthAndAShapeEachByItsOwnTest) {
   int shape_found = 0;
   int shape_false = 0;
   for (int trial = 0; trial < kTrials; ++trial) {
-    const std::vector<double> base = normal_sample(300, 0.0, 1.0, rng);
-    shift_found += compare_two_samples(base, normal_sample(300, 0.3, 1.0, rng)).mean.p_value < 0.05;
+    const std::vector<double> base = gaussian_sample(300, 0.0, 1.0, rng);
+    shift_found +=
+        compare_two_samples(base, gaussian_sample(300, 0.3, 1.0, rng)).mean.p_value < 0.05;
     width_found +=
-        compare_two_samples(base, normal_sample(300, 0.0, 1.3, rng)).variance.p_value < 0.05;
+        compare_two_samples(base, gaussian_sample(300, 0.0, 1.3, rng)).variance.p_value < 0.05;
     std::vector<double> skewed(300);
     for (double& v : skewed) v = exponential(rng) - 1.0;  // mean 0, variance 1
     const TwoSampleComparison c = compare_two_samples(base, skewed);
