@@ -9,6 +9,7 @@
 
 #include "client/server_client.h"
 #include "edwards/v1/edwards.grpc.pb.h"
+#include "engine/analysis/analysis_json.h"
 #include "engine/analysis/analyze.h"
 #include "engine/analysis/tap_series.h"
 
@@ -170,21 +171,19 @@ int run(const AnalyzeArgs& a, bool has_grain_area, bool has_test_area) {
       }
       if (!found) throw std::invalid_argument("--protocol: no series is named '" + name + "'");
     }
-    const AnalyzeResult r = analyze(inputs, o);
-    for (const auto& s : r.json["series"]) {
-      if (s.contains("error") && !s.contains("phi_mean")) continue;  // reported above or below
-      if (s.contains("error"))
-        std::cerr << "edwards analyze: " << s["error"].get<std::string>() << "\n";
+    const AnalysisResult r = analyze(inputs, o);
+    for (const SeriesResult& s : r.series) {
+      // As before: unreadable series were reported while reading, short ones are in the table.
+      if (s.error && s.statistics) std::cerr << "edwards analyze: " << *s.error << "\n";
     }
-    if (r.json.contains("error")) {
-      std::cerr << "edwards analyze: " << r.json["error"].get<std::string>() << "\n";
-    }
+    if (r.error) std::cerr << "edwards analyze: " << *r.error << "\n";
+    const nlohmann::json document = to_json(r);
     if (a.json) {
-      std::cout << r.json.dump(2) << "\n";
+      std::cout << document.dump(2) << "\n";
     } else {
-      print_text(r.json);
+      print_text(document);
     }
-    return r.usable ? 0 : 1;
+    return r.error ? 1 : 0;
   } catch (const std::invalid_argument& e) {
     std::cerr << "edwards analyze: " << e.what() << "\n";
     return 2;

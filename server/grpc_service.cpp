@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/analysis/analysis_json.h"
 #include "engine/analysis/analyze.h"
 #include "engine/experiment/build_world.h"
 #include "engine/experiment/scene.h"
@@ -496,7 +497,7 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
     response->set_json(std::move(*cached));
   } else {
     try {
-      response->set_json(analysis::analyze(inputs, options).json.dump());
+      response->set_json(analysis::to_json(analysis::analyze(inputs, options)).dump());
     } catch (const analysis::SeriesNotAnalysable& e) {
       // Not ready (too few taps yet) or not comparable (no overlap): the request was fine.
       return {StatusCode::FAILED_PRECONDITION, status_text(e.what())};

@@ -20,8 +20,6 @@
 
 namespace edwards::analysis {
 
-using nlohmann::json;
-
 std::optional<Method> parse_method(const std::string& name) {
   if (name == "kde") return Method::kKde;
   if (name == "logistic") return Method::kLogistic;
@@ -43,96 +41,35 @@ std::string method_name(Method method) {
 
 namespace {
 
-// A number, or null when it does not exist (never NaN or infinity in the output).
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-json number(const std::optional<double>& v) { return v ? number(*v) : json(nullptr); }
-json pair(double a, double b) { return json::array({number(a), number(b)}); }
-json numbers(std::span<const double> v) {
-  json out = json::array();
-  for (const double x : v) out.push_back(number(x));
-  return out;
-}
-
 struct SeriesState {
   const SeriesInput* input = nullptr;
+  SeriesResult* out = nullptr;
   std::vector<double> phi;  ///< after discarding
   std::vector<double> v;    ///< V = V_g/φ
   Replicates replicates;    ///< of v, shared by every estimate that uses this series
-  SeriesStatistics stats;
   bool ok = false;
-  std::optional<OverlapEstimate> overlap;
-  json out;
+  const SeriesStatistics& stats() const { return out->statistics->summary; }
 };
 
-json statistics_json(const SeriesStatistics& s, std::span<const double> phi,
-                     const AnalyzeOptions& options) {
-  json j;
-  j["n"] = s.n;
-  j["phi_mean"] = number(s.mean);
-  j["phi_mean_ci95"] = pair(s.mean_ci95.lo, s.mean_ci95.hi);
-  j["phi_std"] = number(s.std);
-  j["phi_std_ci95"] = pair(s.std_ci95.lo, s.std_ci95.hi);
-  j["phi_mean_ci95_autocorr"] = pair(s.mean_ci95_autocorr.lo, s.mean_ci95_autocorr.hi);
-  j["phi_std_ci95_autocorr"] = pair(s.std_ci95_autocorr.lo, s.std_ci95_autocorr.hi);
-  j["tau_int"] = number(s.tau_int_mean);
-  j["tau_int_var"] = number(s.tau_int_var);
-  j["n_eff"] = number(s.n_eff_mean);
-  j["n_eff_var"] = number(s.n_eff_var);
-  j["phi_mean_ci95_blocking"] = pair(s.mean_ci95_blocking.lo, s.mean_ci95_blocking.hi);
-  j["phi_std_ci95_blocking"] = pair(s.std_ci95_blocking.lo, s.std_ci95_blocking.hi);
-  j["blocking"] = {{"level", s.blocking.level},
-                   {"block_length", s.blocking.block_length},
-                   {"blocks", s.blocking.blocks},
-                   {"phi_mean_stderr", number(s.blocking.stderr_mean)},
-                   {"phi_mean_stderr_error", number(s.blocking.stderr_error)},
-                   {"lag1", number(s.blocking.lag1)},
-                   {"plateau", s.blocking.plateau},
-                   {"phi_mean_stderr_by_level", numbers(s.blocking.stderr_by_level)},
-                   {"n_eff", number(s.n_eff_blocking)},
-                   {"n_eff_var", number(s.n_eff_var_blocking)},
-                   {"var_level", s.blocking_var.level},
-                   {"var_plateau", s.blocking_var.plateau}};
-  const PrecisionCurve c = precision_curve(phi);
-  j["precision"] = {{"taps", c.taps},
-                    {"phi_mean_half_width", numbers(c.mean_half_width)},
-                    {"phi_std_half_width", numbers(c.std_half_width)},
-                    {"phi_mean_half_width_textbook", numbers(c.mean_half_width_textbook)},
-                    {"phi_std_half_width_textbook", numbers(c.std_half_width_textbook)}};
-  j["taps_needed"] = {
-      {"phi_mean_half_width", number(options.target_mean_half_width)},
-      {"phi_mean", taps_needed_for_mean(s.std, s.tau_int_mean, options.target_mean_half_width)},
-      {"phi_std_relative_half_width", number(options.target_std_relative)},
-      {"phi_std", taps_needed_for_std(s.tau_int_var, options.target_std_relative)}};
-  const NormalityTest t = chi_square_normality(phi);
-  j["normality"] = {{"test", "chi2"},
-                    {"statistic", number(t.statistic)},
-                    {"dof", t.dof},
-                    {"bins", t.bins},
-                    {"p_value", number(t.p_value)},
-                    {"rejected_at_5pct", t.rejected_at_5pct}};
-  return j;
+PhiStatistics phi_statistics(std::span<const double> phi, const AnalyzeOptions& options) {
+  PhiStatistics p;
+  p.summary = series_statistics(phi);
+  p.precision = precision_curve(phi);
+  p.taps_needed.phi_mean =
+      taps_needed_for_mean(p.summary.std, p.summary.tau_int_mean, options.target_mean_half_width);
+  p.taps_needed.phi_std = taps_needed_for_std(p.summary.tau_int_var, options.target_std_relative);
+  p.normality = chi_square_normality(phi);
+  return p;
 }
 
-json overlap_json(const OverlapEstimate& e) {
-  return {{"method", e.method},
-          {"slope", number(e.slope)},
-          {"slope_stderr", number(e.slope_stderr)},
-          {"intercept", number(e.intercept)},
-          {"intercept_stderr", number(e.intercept_stderr)},
-          {"r2", number(e.r2)},
-          {"v_range", pair(e.v_range.lo, e.v_range.hi)},
-          {"points", e.points},
-          {"curvature", number(e.curvature)},
-          {"curvature_stderr", number(e.curvature_stderr)},
-          {"slope_stderr_fisher", number(e.slope_stderr_fisher)},
-          {"bootstrap_replicates", e.bootstrap_replicates}};
-}
-
-json density_json(std::span<const double> phi, Kernel kernel) {
+PhiDensity phi_density(std::span<const double> phi, Kernel kernel) {
   const KernelDensity kde(phi, kernel, silverman_bandwidth(phi));
   const double h = kde.bandwidth();
-  const std::vector<double> grid = linspace(kde.min() - 3.0 * h, kde.max() + 3.0 * h, 200);
-  return {{"phi", numbers(grid)}, {"pdf", numbers(kde.evaluate(grid))}, {"bandwidth", number(h)}};
+  PhiDensity d;
+  d.phi = linspace(kde.min() - 3.0 * h, kde.max() + 3.0 * h, 200);
+  d.pdf = kde.evaluate(d.phi);
+  d.bandwidth = h;
+  return d;
 }
 
 // One series against one reference with a pairwise estimator (kde or logistic-pairwise).
@@ -156,92 +93,70 @@ Method pairwise_method(Method method) {
 // d_i = β_i|P - β_i|R must be one constant, β_R - β_P. Series i = R enters with
 // d_R = β_R|P; P itself is left out (its d would be the same number again: both pairwise
 // estimators are antisymmetric in the pair).
-json reference_consistency_json(const std::vector<SeriesState>& states, std::size_t primary,
-                                const std::string& other, const AnalyzeOptions& options) {
+ReferenceCheck reference_check(const std::vector<SeriesState>& states, std::size_t primary,
+                               const std::string& other, const AnalyzeOptions& options) {
   const Method method = pairwise_method(options.method);
-  json j = {{"reference", other},
-            {"primary_reference", options.reference},
-            {"method", method_name(method)}};
-  j["skipped"] = json::array();
+  ReferenceCheck c;
+  c.reference = other;
+  c.primary_reference = options.reference;
+  c.method = method;
   std::size_t r = 0;
   while (states[r].input->name != other) ++r;
   if (!states[r].ok) {
-    j["error"] = "the reference '" + other + "' cannot be analysed: " +
-                 states[r].out.value("error", std::string("unknown reason"));
-    return j;
+    c.error = "the reference '" + other +
+              "' cannot be analysed: " + states[r].out->error.value_or("unknown reason");
+    return c;
   }
-  std::vector<std::string> names;
-  std::vector<double> d, beta_rel_other, beta_rel_other_stderr;
+  std::vector<double> d;
   std::vector<std::vector<double>> d_replicates;
   for (std::size_t i = 0; i < states.size(); ++i) {
     const SeriesState& s = states[i];
     if (i == primary || !s.ok) continue;
     // The primary-side estimate: the output's own when it is the same estimator.
     std::optional<OverlapEstimate> own =
-        method == options.method ? s.overlap : pairwise(s, states[primary], options, method);
+        method == options.method ? s.out->overlap : pairwise(s, states[primary], options, method);
     if (!own) {
-      j["skipped"].push_back(
-          {{"name", s.input->name},
-           {"reason", "no overlap with the primary reference '" + options.reference + "'"}});
+      c.skipped.push_back(
+          {s.input->name, "no overlap with the primary reference '" + options.reference + "'"});
       continue;
     }
     std::vector<double> rep(own->slope_replicates.size());
-    double di = 0.0, br = 0.0, br_se = 0.0;
+    ReferenceCheckSeries row;
+    row.name = s.input->name;
     if (i == r) {
-      di = -own->slope;
+      row.difference = -own->slope;
       for (std::size_t b = 0; b < rep.size(); ++b) rep[b] = -own->slope_replicates[b];
     } else {
       const auto vs = pairwise(s, states[r], options, method);
       if (!vs) {
-        j["skipped"].push_back(
-            {{"name", s.input->name}, {"reason", "no overlap with '" + other + "'"}});
+        c.skipped.push_back({s.input->name, "no overlap with '" + other + "'"});
         continue;
       }
-      di = vs->slope - own->slope;
-      br = -vs->slope;
-      br_se = vs->slope_stderr;
+      row.difference = vs->slope - own->slope;
+      row.beta_rel = -vs->slope;
+      row.beta_rel_stderr = vs->slope_stderr;
       rep.resize(std::min(rep.size(), vs->slope_replicates.size()));
       for (std::size_t b = 0; b < rep.size(); ++b) {
         rep[b] = vs->slope_replicates[b] - own->slope_replicates[b];
       }
     }
-    names.push_back(s.input->name);
-    d.push_back(di);
-    beta_rel_other.push_back(br);
-    beta_rel_other_stderr.push_back(br_se);
+    d.push_back(row.difference);
+    c.series.push_back(std::move(row));
     d_replicates.push_back(std::move(rep));
   }
   std::string error;
-  const auto t = constant_offset_test(d, d_replicates, &error);
-  if (!t) {
-    j["error"] = "reference '" + other + "': " + error;
-    return j;
+  c.test = constant_offset_test(d, d_replicates, &error);
+  if (!c.test) {
+    c.error = "reference '" + other + "': " + error;
+    c.series.clear();  // no test, no rows
   }
-  j["offset"] = number(t->offset);
-  j["offset_stderr"] = number(t->offset_stderr);
-  j["rms_deviation_sigma"] = number(t->rms_deviation_sigma);
-  j["max_deviation_sigma"] = number(t->max_deviation_sigma);
-  j["max_deviation_series"] = names[t->max_deviation_index];
-  j["chi2"] = number(t->chi2);
-  j["dof"] = t->dof;
-  j["p_value"] = number(t->p_value);
-  j["consistent_at_5pct"] = t->p_value ? json(*t->p_value >= 0.05) : json(nullptr);
-  j["replicates"] = t->replicates;
-  j["series"] = json::array();
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    j["series"].push_back({{"name", names[k]},
-                           {"beta_rel", number(beta_rel_other[k])},
-                           {"beta_rel_stderr", number(beta_rel_other_stderr[k])},
-                           {"difference", number(d[k])},
-                           {"deviation_sigma", number(t->deviation_sigma[k])}});
-  }
-  return j;
+  return c;
 }
 
 // Records why a series is left out, or throws it when every series must be analysed.
 void refuse_series(SeriesState& s, const std::string& message, const AnalyzeOptions& options) {
   if (options.every_series) throw SeriesNotAnalysable(s.input->name, message);
-  s.out["error"] = message;
+  s.out->error = message;
 }
 
 void validate(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options) {
@@ -280,32 +195,27 @@ void validate(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& opti
   }
 }
 
+// β_rel of a series with a point in the quadron fit: 0 for the reference.
+double beta_rel_of(const SeriesState& s) { return s.out->overlap ? -s.out->overlap->slope : 0.0; }
+
 }  // namespace
 
-AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options) {
+AnalysisResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options) {
   validate(inputs, options);
-  AnalyzeResult result;
-  json& out = result.json;
-  out["reference"] = options.reference;
-  out["method"] = method_name(options.method);
-  out["kernel"] = kernel_name(options.kernel);
-  out["discarded"] = options.discard;
-  out["bootstrap"] = {{"replicates", options.bootstrap},
-                      {"seed", options.seed},
-                      {"block_length_rule", "max(ceil(n^(1/3)), ceil(2 tau_int))"},
-                      {"shared", true}};
-  out["phi_rlp"] = options.limits.phi_rlp;
-  out["phi_rcp"] = options.limits.phi_rcp;
-  out["warnings"] = json::array();
+  AnalysisResult result;
+  result.options = options;
+  result.series.resize(inputs.size());
 
   std::vector<SeriesState> states(inputs.size());
   std::size_t ref_index = 0;
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     SeriesState& s = states[i];
     s.input = &inputs[i];
-    s.out = {{"name", inputs[i].name}, {"path", inputs[i].source}, {"discarded", options.discard}};
-    s.out["warnings"] = json::array();
-    if (inputs[i].protocol) s.out["protocol"] = *inputs[i].protocol;
+    s.out = &result.series[i];
+    s.out->name = inputs[i].name;
+    s.out->path = inputs[i].source;
+    s.out->discarded = options.discard;
+    s.out->protocol = inputs[i].protocol;
     if (inputs[i].name == options.reference) ref_index = i;
     if (inputs[i].error) {
       refuse_series(s, *inputs[i].error, options);
@@ -313,19 +223,20 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
     }
     const std::size_t total = inputs[i].phi.size();
     if (total < options.discard + kMinTaps) {
+      const std::size_t left = total > options.discard ? total - options.discard : 0;
       std::ostringstream msg;
       msg << "series '" << inputs[i].name << "' (" << inputs[i].source << "): " << total
-          << " taps, " << (total > options.discard ? total - options.discard : 0)
-          << " after discarding " << options.discard << "; at least " << kMinTaps << " are needed";
-      s.out["n"] = total > options.discard ? total - options.discard : 0;
+          << " taps, " << left << " after discarding " << options.discard << "; at least "
+          << kMinTaps << " are needed";
+      s.out->n = left;
       refuse_series(s, msg.str(), options);
       continue;
     }
     s.phi.assign(inputs[i].phi.begin() + static_cast<std::ptrdiff_t>(options.discard),
                  inputs[i].phi.end());
-    s.stats = series_statistics(s.phi);
-    s.out.update(statistics_json(s.stats, s.phi, options));
-    if (!(s.stats.std > 0.0)) {
+    s.out->statistics = phi_statistics(s.phi, options);
+    s.out->n = s.stats().n;
+    if (!(s.stats().std > 0.0)) {
       refuse_series(s,
                     "series '" + inputs[i].name + "' (" + inputs[i].source +
                         "): phi is constant; no density can be estimated",
@@ -333,29 +244,24 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
       continue;
     }
     if (inputs[i].not_at_rest > 0) {
-      s.out["warnings"].push_back(std::to_string(inputs[i].not_at_rest) +
-                                  " taps were not at rest (at_rest = 0) when phi was measured");
+      s.out->warnings.push_back(std::to_string(inputs[i].not_at_rest) +
+                                " taps were not at rest (at_rest = 0) when phi was measured");
     }
     s.ok = true;
-    if (options.curves) s.out["density"] = density_json(s.phi, options.kernel);
+    if (options.curves) s.out->density = phi_density(s.phi, options.kernel);
   }
 
   SeriesState& ref = states[ref_index];
   if (!ref.ok) {
-    out["error"] = "the reference series '" + options.reference +
+    result.error = "the reference series '" + options.reference +
                    "' cannot be analysed, so no beta_rel, ln_z_rel or quadron fit: " +
-                   ref.out.value("error", std::string("unknown reason"));
-    out["grain_area"] = number(options.grain_area.value_or(std::nan("")));
-    for (auto& s : states) out["series"].push_back(s.out);
-    out["ideal_quadron"] = nullptr;
+                   ref.out->error.value_or("unknown reason");
+    result.grain_area = options.grain_area;
     return result;
   }
-  result.usable = true;
   const double grain_area =
-      options.grain_area ? *options.grain_area : *options.test_area * ref.stats.mean;
-  out["grain_area"] = grain_area;
-  out["grain_area_source"] = options.grain_area ? "grain_area" : "test_area";
-  if (options.test_area) out["test_area"] = *options.test_area;
+      options.grain_area ? *options.grain_area : *options.test_area * ref.stats().mean;
+  result.grain_area = grain_area;
   for (auto& s : states) {
     if (!s.ok) continue;
     s.v.resize(s.phi.size());
@@ -363,7 +269,7 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
                    [grain_area](double p) { return grain_area / p; });
     // One set of replicates per series, seeded by its name: the same whatever the order
     // of --series, and shared by all its pairs and the joint fit.
-    s.replicates = draw_replicates(s.v, bootstrap_block_length(s.v.size(), s.stats.tau_int_mean),
+    s.replicates = draw_replicates(s.v, bootstrap_block_length(s.v.size(), s.stats().tau_int_mean),
                                    options.bootstrap, seed_for(options.seed, s.input->name));
   }
 
@@ -409,25 +315,14 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
   std::vector<std::size_t> point_series;
   for (std::size_t i = 0; i < states.size(); ++i) {
     SeriesState& s = states[i];
-    if (!s.ok) {
-      s.out["overlap"] = nullptr;
-      s.out["beta_rel"] = nullptr;
-      s.out["ln_z_rel"] = nullptr;
-      continue;
-    }
+    if (!s.ok) continue;
     if (i == ref_index) {
-      s.out["overlap"] = nullptr;
-      s.out["beta_rel"] = 0.0;
-      s.out["beta_rel_stderr"] = 0.0;
-      s.out["ln_z_rel"] = 0.0;
-      s.out["ln_z_rel_stderr"] = 0.0;
+      s.out->compactivity = Compactivity{};
     } else {
-      s.overlap = options.method == Method::kLogistic ? joint[i]
-                                                      : pairwise(s, ref, options, options.method);
-      if (!s.overlap) {
-        s.out["overlap"] = nullptr;
-        s.out["beta_rel"] = nullptr;
-        s.out["ln_z_rel"] = nullptr;
+      s.out->overlap = options.method == Method::kLogistic
+                           ? joint[i]
+                           : pairwise(s, ref, options, options.method);
+      if (!s.out->overlap) {
         refuse_series(s,
                       "series '" + s.input->name + "' (" + s.input->source +
                           ") does not overlap the reference '" + options.reference +
@@ -438,91 +333,72 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
                       options);
         continue;
       }
-      s.out["overlap"] = overlap_json(*s.overlap);
-      s.out["beta_rel"] = number(-s.overlap->slope);
-      s.out["beta_rel_stderr"] = number(s.overlap->slope_stderr);
-      s.out["ln_z_rel"] = number(-s.overlap->intercept);
-      s.out["ln_z_rel_stderr"] = number(s.overlap->intercept_stderr);
-      for (const auto& w : s.overlap->warnings) s.out["warnings"].push_back(w);
-      if (!std::isfinite(s.overlap->slope_stderr)) continue;  // no error, no weight
+      const OverlapEstimate& o = *s.out->overlap;
+      s.out->compactivity =
+          Compactivity{-o.slope, o.slope_stderr, -o.intercept, o.intercept_stderr};
+      for (const auto& w : o.warnings) s.out->warnings.push_back(w);
+      if (!std::isfinite(o.slope_stderr)) continue;  // no error, no weight
     }
     if (options.curves && i != ref_index) {
       const auto p = kde_overlap_point(s.v, ref.v, options.kernel, options.points);
-      if (p) s.out["q_curve"] = {{"v", numbers(p->curve.v)}, {"q", numbers(p->curve.q)}};
+      if (p) s.out->q_curve = p->curve;
     }
     // Standard error of φ̄ corrected for autocorrelation: s sqrt(2 τ_int / n).
-    const double sem =
-        s.stats.std * std::sqrt(2.0 * s.stats.tau_int_mean / static_cast<double>(s.stats.n));
+    const SeriesStatistics& st = s.stats();
+    const double sem = st.std * std::sqrt(2.0 * st.tau_int_mean / static_cast<double>(st.n));
     QuadronPoint q;
-    q.beta_rel = i == ref_index ? 0.0 : -s.overlap->slope;
-    q.beta_rel_stderr = i == ref_index ? 0.0 : s.overlap->slope_stderr;
-    q.inverse_phi = 1.0 / s.stats.mean;
-    q.inverse_phi_stderr = sem / (s.stats.mean * s.stats.mean);
+    q.beta_rel = beta_rel_of(s);
+    q.beta_rel_stderr = i == ref_index ? 0.0 : s.out->overlap->slope_stderr;
+    q.inverse_phi = 1.0 / st.mean;
+    q.inverse_phi_stderr = sem / (st.mean * st.mean);
     // The same replicates as β_rel's: 1/φ̄ of replicate b, φ = V_g/V.
     for (std::size_t b = 0; b < s.replicates.size(); ++b) {
       double sum = 0.0;
       for (const double v : s.replicates[b]) sum += grain_area / v;
       q.inverse_phi_replicates.push_back(static_cast<double>(s.replicates[b].size()) / sum);
-      q.beta_rel_replicates.push_back(i == ref_index ? 0.0 : -s.overlap->slope_replicates[b]);
+      q.beta_rel_replicates.push_back(i == ref_index ? 0.0 : -s.out->overlap->slope_replicates[b]);
     }
     points.push_back(q);
     point_series.push_back(i);
   }
 
   std::string quadron_error;
-  const auto fit = fit_ideal_quadron(points, options.limits, &quadron_error);
-  if (fit) {
-    out["ideal_quadron"] = {
-        {"nz_over_vg", number(fit->nz_over_vg)},
-        {"nz_over_vg_stderr", number(fit->nz_over_vg_stderr)},
-        {"beta0", number(fit->beta0)},
-        {"beta0_stderr", number(fit->beta0_stderr)},
-        {"covariance_nz_beta0", number(fit->covariance_nz_beta0)},
-        {"phi_rlp", options.limits.phi_rlp},
-        {"phi_rcp", options.limits.phi_rcp},
-        {"residual_rms", number(fit->residual_rms)},
-        {"chi2", number(fit->chi2)},
-        {"dof", fit->dof},
-        {"points", fit->points},
-        {"errors", fit->correlated ? "bootstrap_covariance" : "effective_variances"}};
+  result.ideal_quadron = fit_ideal_quadron(points, options.limits, &quadron_error);
+  if (const auto& fit = result.ideal_quadron) {
     if (options.curves) {
       // The model along β for plots (edwards plot): over the series' β, widened by a quarter
       // of their span each side, kept at β > 0 where the model is defined.
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (const std::size_t i : point_series) {
-        const double b = (i == ref_index ? 0.0 : -states[i].overlap->slope) + fit->beta0;
+        const double b = beta_rel_of(states[i]) + fit->beta0;
         lo = std::min(lo, b);
         hi = std::max(hi, b);
       }
       const double margin = 0.25 * std::max(hi - lo, 0.05 * std::abs(hi));
       lo = std::max(lo - margin, 1e-3 * std::abs(hi));
       hi += margin;
-      json beta = json::array(), phi = json::array(), std_phi = json::array(), ln_z = json::array();
-      for (const double b : linspace(lo, hi, 100)) {
-        beta.push_back(number(b));
-        phi.push_back(number(1.0 / quadron_inverse_phi(b, fit->nz_over_vg, options.limits)));
-        std_phi.push_back(number(quadron_phi_std(b, fit->nz_over_vg, grain_area, options.limits)));
-        ln_z.push_back(number(quadron_ln_z_rel(b - fit->beta0, fit->beta0, fit->nz_over_vg,
-                                               grain_area, options.limits)));
+      QuadronCurve curve;
+      curve.beta = linspace(lo, hi, 100);
+      for (const double b : curve.beta) {
+        curve.phi_mean.push_back(1.0 / quadron_inverse_phi(b, fit->nz_over_vg, options.limits));
+        curve.phi_std.push_back(quadron_phi_std(b, fit->nz_over_vg, grain_area, options.limits));
+        curve.ln_z_rel.push_back(quadron_ln_z_rel(b - fit->beta0, fit->beta0, fit->nz_over_vg,
+                                                  grain_area, options.limits));
       }
-      out["ideal_quadron"]["curve"] = {
-          {"beta", beta}, {"phi_mean", phi}, {"phi_std", std_phi}, {"ln_z_rel", ln_z}};
+      result.ideal_quadron_curve = std::move(curve);
     }
     for (const std::size_t i : point_series) {
-      SeriesState& s = states[i];
-      const double beta_rel = i == ref_index ? 0.0 : -s.overlap->slope;
-      const double beta = beta_rel + fit->beta0;
-      s.out["beta"] = number(beta);
-      s.out["phi_mean_predicted"] =
-          number(1.0 / quadron_inverse_phi(beta, fit->nz_over_vg, options.limits));
-      s.out["phi_std_predicted"] =
-          number(quadron_phi_std(beta, fit->nz_over_vg, grain_area, options.limits));
-      s.out["ln_z_rel_predicted"] = number(
-          quadron_ln_z_rel(beta_rel, fit->beta0, fit->nz_over_vg, grain_area, options.limits));
+      const double beta_rel = beta_rel_of(states[i]);
+      QuadronPrediction p;
+      p.beta = beta_rel + fit->beta0;
+      p.phi_mean = 1.0 / quadron_inverse_phi(p.beta, fit->nz_over_vg, options.limits);
+      p.phi_std = quadron_phi_std(p.beta, fit->nz_over_vg, grain_area, options.limits);
+      p.ln_z_rel =
+          quadron_ln_z_rel(beta_rel, fit->beta0, fit->nz_over_vg, grain_area, options.limits);
+      states[i].out->predicted = p;
     }
   } else {
-    out["ideal_quadron"] = nullptr;
-    out["ideal_quadron_error"] = quadron_error;
+    result.ideal_quadron_error = quadron_error;
   }
 
   // Protocol independence: one quadron fit per protocol label.
@@ -532,21 +408,11 @@ AnalyzeResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptio
     if (label) by_protocol[*label].push_back(points[k]);
   }
   if (!by_protocol.empty()) {
-    out["protocol_independence"] = protocol_independence_json(by_protocol, options.limits);
+    result.protocol_independence = protocol_independence(by_protocol, options.limits);
   }
 
-  if (!options.references.empty()) {
-    out["reference_consistency"] = json::array();
-    for (const auto& name : options.references) {
-      out["reference_consistency"].push_back(
-          reference_consistency_json(states, ref_index, name, options));
-    }
-  }
-
-  out["series"] = json::array();
-  for (auto& s : states) {
-    if (s.out["warnings"].empty()) s.out.erase("warnings");
-    out["series"].push_back(s.out);
+  for (const auto& name : options.references) {
+    result.reference_consistency.push_back(reference_check(states, ref_index, name, options));
   }
   return result;
 }

@@ -17,7 +17,6 @@ Eigen::Matrix2d covariance(const QuadronFit& f) {
       f.beta0_stderr * f.beta0_stderr;
   return c;
 }
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 }  // namespace
 
 CurvePoint quadron_beta_rel_curve(double phi, const QuadronFit& fit, const PackingLimits& limits) {
@@ -63,54 +62,36 @@ ProtocolComparison compare_protocols(const std::string& name_a, const QuadronFit
   return r;
 }
 
-nlohmann::json protocol_independence_json(
+ProtocolIndependence protocol_independence(
     const std::map<std::string, std::vector<QuadronPoint>>& by_protocol,
     const PackingLimits& limits) {
-  struct Fitted {
-    std::string name;
-    QuadronFit fit;
-    double phi_lo, phi_hi;
-  };
-  std::vector<Fitted> fitted;
-  nlohmann::json out;
-  out["protocols"] = nlohmann::json::array();
+  ProtocolIndependence out;
   for (const auto& [name, points] : by_protocol) {
-    nlohmann::json p = {{"protocol", name}, {"series", points.size()}};
+    ProtocolFit p;
+    p.protocol = name;
+    p.series = points.size();
     std::string error;
-    const auto fit = fit_ideal_quadron(points, limits, &error);
-    if (fit) {
-      double lo = 1e300, hi = -1e300;
+    p.fit = fit_ideal_quadron(points, limits, &error);
+    if (p.fit) {
+      p.phi_lo = 1e300;
+      p.phi_hi = -1e300;
       for (const auto& q : points) {
-        lo = std::min(lo, 1.0 / q.inverse_phi);
-        hi = std::max(hi, 1.0 / q.inverse_phi);
+        p.phi_lo = std::min(p.phi_lo, 1.0 / q.inverse_phi);
+        p.phi_hi = std::max(p.phi_hi, 1.0 / q.inverse_phi);
       }
-      fitted.push_back({name, *fit, lo, hi});
-      p["nz_over_vg"] = number(fit->nz_over_vg);
-      p["nz_over_vg_stderr"] = number(fit->nz_over_vg_stderr);
-      p["beta0"] = number(fit->beta0);
-      p["beta0_stderr"] = number(fit->beta0_stderr);
-      p["phi_range"] = {number(lo), number(hi)};
     } else {
-      p["error"] = error;
+      p.error = error;
     }
-    out["protocols"].push_back(p);
+    out.protocols.push_back(std::move(p));
   }
-  out["comparisons"] = nlohmann::json::array();
-  for (std::size_t i = 0; i < fitted.size(); ++i) {
-    for (std::size_t j = i + 1; j < fitted.size(); ++j) {
-      const auto& a = fitted[i];
-      const auto& b = fitted[j];
-      const ProtocolComparison c = compare_protocols(a.name, a.fit, a.phi_lo, a.phi_hi, b.name,
-                                                     b.fit, b.phi_lo, b.phi_hi, limits);
-      nlohmann::json cj = {{"a", c.a},
-                           {"b", c.b},
-                           {"z_nz_over_vg", number(c.z_nz_over_vg)},
-                           {"z_beta0", number(c.z_beta0)},
-                           {"mahalanobis", number(c.mahalanobis)},
-                           {"p_value", number(c.p_value)}};
-      cj["curve_max_z"] = c.curves_overlap ? number(c.curve_max_z) : nlohmann::json();
-      cj["curve_max_z_phi"] = c.curves_overlap ? number(c.curve_max_z_phi) : nlohmann::json();
-      out["comparisons"].push_back(cj);
+  for (std::size_t i = 0; i < out.protocols.size(); ++i) {
+    const ProtocolFit& a = out.protocols[i];
+    if (!a.fit) continue;
+    for (std::size_t j = i + 1; j < out.protocols.size(); ++j) {
+      const ProtocolFit& b = out.protocols[j];
+      if (!b.fit) continue;
+      out.comparisons.push_back(compare_protocols(a.protocol, *a.fit, a.phi_lo, a.phi_hi,
+                                                  b.protocol, *b.fit, b.phi_lo, b.phi_hi, limits));
     }
   }
   return out;

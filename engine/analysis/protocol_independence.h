@@ -4,7 +4,7 @@
 #pragma once
 
 #include <map>
-#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,9 +36,22 @@ ProtocolComparison compare_protocols(const std::string& name_a, const QuadronFit
                                      const QuadronFit& b, double phi_lo_b, double phi_hi_b,
                                      const PackingLimits& limits);
 
-/// Per protocol: its fit (or the reason it has none); per pair of fitted protocols: the
-/// comparison. Keys documented in docs/analysis.md.
-nlohmann::json protocol_independence_json(
+/// One protocol's own quadron fit over its series.
+struct ProtocolFit {
+  std::string protocol;
+  std::size_t series = 0;
+  std::optional<QuadronFit> fit;  ///< none: `error` says why
+  double phi_lo = 0.0;            ///< with the fit: the range of the series' φ̄
+  double phi_hi = 0.0;
+  std::optional<std::string> error;
+};
+
+struct ProtocolIndependence {
+  std::vector<ProtocolFit> protocols;           ///< by label
+  std::vector<ProtocolComparison> comparisons;  ///< every pair of fitted protocols
+};
+
+ProtocolIndependence protocol_independence(
     const std::map<std::string, std::vector<QuadronPoint>>& by_protocol,
     const PackingLimits& limits);
 

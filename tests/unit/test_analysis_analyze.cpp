@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "engine/analysis/analysis_json.h"
 #include "engine/analysis/analyze.h"
 #include "engine/analysis/quadron_ensemble.h"
 #include "engine/analysis/tap_series.h"
@@ -54,11 +57,12 @@ std::vector<SeriesInput> ladder() {
 class AnalysisAnalyzeKnownAnswer : public ::testing::TestWithParam<Method> {};
 
 TEST_P(AnalysisAnalyzeKnownAnswer, RecoversBetaLnZAndQuadronParameters) {
-  const AnalyzeResult r = analyze(ladder(), options_for(GetParam()));
-  ASSERT_TRUE(r.usable);
+  const AnalysisResult r = analyze(ladder(), options_for(GetParam()));
+  const nlohmann::json rj = to_json(r);
+  ASSERT_FALSE(r.error);
   const double bias = GetParam() == Method::kKde ? 1.06 * 1.06 * std::pow(2500.0, -0.4) : 0.0;
   for (const double beta : {3500.0, 6500.0, 8000.0, 10000.0}) {
-    const auto& s = find(r.json, "b" + std::to_string(static_cast<int>(beta)));
+    const auto& s = find(rj, "b" + std::to_string(static_cast<int>(beta)));
     ASSERT_FALSE(s.contains("error")) << s["error"];
     const double want = beta - kBeta0;
     const double want_ln_z = kEnsemble.log_partition(beta) - kEnsemble.log_partition(kBeta0);
@@ -69,8 +73,8 @@ TEST_P(AnalysisAnalyzeKnownAnswer, RecoversBetaLnZAndQuadronParameters) {
                 3.0 * s["ln_z_rel_stderr"].get<double>() + bias * std::abs(want_ln_z))
         << s["name"];
   }
-  const auto& q = r.json["ideal_quadron"];
-  ASSERT_FALSE(q.is_null()) << r.json.value("ideal_quadron_error", "");
+  const auto& q = rj["ideal_quadron"];
+  ASSERT_FALSE(q.is_null()) << rj.value("ideal_quadron_error", "");
   const double a = 73 / 0.131;
   EXPECT_NEAR(q["nz_over_vg"].get<double>(), a,
               3.0 * q["nz_over_vg_stderr"].get<double>() + bias * a);
@@ -78,7 +82,7 @@ TEST_P(AnalysisAnalyzeKnownAnswer, RecoversBetaLnZAndQuadronParameters) {
               3.0 * q["beta0_stderr"].get<double>() + bias * kBeta0);
   // Predicted σ_φ (eq. (volflukbetarelation)) against the measured one: within the
   // autocorrelation-corrected 95 % interval widened by the parameter error (10 %).
-  for (const auto& s : r.json["series"]) {
+  for (const auto& s : rj["series"]) {
     const double lo = s["phi_std_ci95_autocorr"][0].get<double>();
     const double hi = s["phi_std_ci95_autocorr"][1].get<double>();
     const double pred = s["phi_std_predicted"].get<double>();
@@ -95,8 +99,8 @@ TEST(AnalysisAnalyze, OutputHasTheInterfaceKeysAndNoNonFiniteNumbers) {
   o.curves = true;
   o.discard = 10;
   o.bootstrap = 10;  // only the keys are checked here
-  const AnalyzeResult r = analyze(ladder(), o);
-  const auto& j = r.json;
+  const AnalysisResult r = analyze(ladder(), o);
+  const nlohmann::json j = to_json(r);
   for (const char* key : {"reference", "grain_area", "series", "ideal_quadron"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
@@ -133,13 +137,108 @@ TEST(AnalysisAnalyze, OutputHasTheInterfaceKeysAndNoNonFiniteNumbers) {
   EXPECT_EQ(text.find("inf"), std::string::npos);
 }
 
+// "a b c" as {"a", "b", "c"}.
+std::set<std::string> words(const std::string& text) {
+  std::istringstream in(text);
+  std::set<std::string> w;
+  for (std::string word; in >> word;) w.insert(word);
+  return w;
+}
+
+std::set<std::string> keys(const nlohmann::json& j) {
+  std::set<std::string> k;
+  for (const auto& [key, value] : j.items()) k.insert(key);
+  return k;
+}
+
+// to_json prints the typed result as the documented document: exactly these keys (the
+// `edwards analyze --json` of before the typed result, checked byte for byte then), with the
+// typed values.
+TEST(AnalysisAnalyze, ToJsonHasTheDocumentsKeysOnARealAnalysis) {
+  std::vector<SeriesInput> in = ladder();
+  for (auto& s : in) s.protocol = "negative_g";
+  in.push_back(quadron_series("short", 6000, 30, 40));
+  in.push_back(quadron_series("far", 200000, 500, 41));
+  SeriesInput unreadable;
+  unreadable.name = "broken";
+  unreadable.source = "broken.csv";
+  unreadable.error = "broken.csv: the header has no 'phi' column";
+  in.push_back(unreadable);
+  AnalyzeOptions o = options_for(Method::kKde);
+  o.grain_area.reset();
+  o.test_area = 0.16;
+  o.references = {"b6500"};
+  o.curves = true;
+  o.bootstrap = 10;
+  const AnalysisResult r = analyze(in, o);
+  const nlohmann::json j = to_json(r);
+  using Keys = std::set<std::string>;
+  EXPECT_EQ(keys(j),
+            (Keys{"bootstrap", "discarded", "grain_area", "grain_area_source", "ideal_quadron",
+                  "kernel", "method", "phi_rcp", "phi_rlp", "protocol_independence", "reference",
+                  "reference_consistency", "series", "test_area", "warnings"}));
+  EXPECT_EQ(
+      keys(j["ideal_quadron"]),
+      (Keys{"beta0", "beta0_stderr", "chi2", "covariance_nz_beta0", "curve", "dof", "errors",
+            "nz_over_vg", "nz_over_vg_stderr", "phi_rcp", "phi_rlp", "points", "residual_rms"}));
+  EXPECT_EQ(
+      keys(j["reference_consistency"][0]),
+      (Keys{"chi2", "consistent_at_5pct", "dof", "max_deviation_series", "max_deviation_sigma",
+            "method", "offset", "offset_stderr", "p_value", "primary_reference", "reference",
+            "replicates", "rms_deviation_sigma", "series", "skipped"}));
+  const Keys statistics = words(
+      "blocking n n_eff n_eff_var normality phi_mean phi_mean_ci95 phi_mean_ci95_autocorr "
+      "phi_mean_ci95_blocking phi_std phi_std_ci95 phi_std_ci95_autocorr phi_std_ci95_blocking "
+      "precision taps_needed tau_int tau_int_var");
+  auto with = [](Keys a, const Keys& b) {
+    a.insert(b.begin(), b.end());
+    return a;
+  };
+  const Keys own{"name", "path", "discarded"};
+  const Keys compared{"overlap", "beta_rel", "ln_z_rel"};
+  const Keys estimate{"beta_rel_stderr", "ln_z_rel_stderr"};
+  const Keys predicted{"beta", "phi_mean_predicted", "phi_std_predicted", "ln_z_rel_predicted"};
+  const Keys fitted = with(with(with(with(with(own, statistics), compared), estimate), predicted),
+                           {"protocol", "density"});
+  EXPECT_EQ(keys(find(j, "b5000")), fitted);
+  EXPECT_EQ(keys(find(j, "b6500")), with(fitted, {"q_curve"}));
+  EXPECT_EQ(keys(find(j, "far")),
+            with(with(with(own, statistics), compared), {"density", "error"}));
+  EXPECT_EQ(keys(find(j, "short")), with(with(own, compared), {"n", "error"}));
+  EXPECT_EQ(keys(find(j, "broken")), with(with(own, compared), {"error"}));
+
+  // The document's numbers are the typed ones.
+  const SeriesResult& b6500 = r.series[2];
+  ASSERT_EQ(b6500.name, "b6500");
+  ASSERT_TRUE(b6500.compactivity);
+  EXPECT_EQ(find(j, "b6500")["beta_rel"].get<double>(), b6500.compactivity->beta_rel);
+  EXPECT_EQ(find(j, "b6500")["phi_std"].get<double>(), b6500.statistics->summary.std);
+  EXPECT_EQ(j["grain_area"].get<double>(), *r.grain_area);
+  ASSERT_TRUE(r.ideal_quadron);
+  EXPECT_EQ(j["ideal_quadron"]["nz_over_vg"].get<double>(), r.ideal_quadron->nz_over_vg);
+  EXPECT_EQ(find(j, "short")["error"].get<std::string>(), *r.series[5].error);
+
+  // The reference too short: the document says why, and nothing relative to it exists.
+  in[1].phi.resize(20);
+  const AnalysisResult unusable = analyze(in, o);
+  ASSERT_TRUE(unusable.error);
+  const nlohmann::json u = to_json(unusable);
+  EXPECT_EQ(keys(u),
+            (Keys{"bootstrap", "discarded", "error", "grain_area", "ideal_quadron", "kernel",
+                  "method", "phi_rcp", "phi_rlp", "reference", "series", "warnings"}));
+  EXPECT_TRUE(u["grain_area"].is_null());
+  EXPECT_EQ(keys(find(u, "b6500")),
+            with(with(own, statistics), {"protocol", "density", "warnings"}));
+  EXPECT_EQ(keys(find(u, "b5000")), with(own, {"protocol", "n", "error", "warnings"}));
+}
+
 // The model curve of --curves (edwards plot draws it) covers every series' beta and passes
 // through each series' predictions.
 TEST(AnalysisAnalyze, CurvesGiveTheQuadronModelThroughThePredictions) {
   AnalyzeOptions o = options_for(Method::kKde);
   o.curves = true;
   o.bootstrap = 10;
-  const auto& j = analyze(ladder(), o).json;
+  const nlohmann::json j = to_json(analyze(ladder(), o));
   ASSERT_TRUE(j["ideal_quadron"].is_object());
   const auto& c = j["ideal_quadron"]["curve"];
   const auto beta = c["beta"].get<std::vector<double>>();
@@ -171,7 +270,7 @@ TEST(AnalysisAnalyze, CurvesGiveTheQuadronModelThroughThePredictions) {
         << s["name"];
   }
   o.curves = false;
-  EXPECT_FALSE(analyze(ladder(), o).json["ideal_quadron"].contains("curve"));
+  EXPECT_FALSE(to_json(analyze(ladder(), o))["ideal_quadron"].contains("curve"));
 }
 
 TEST(AnalysisAnalyze, TestAreaSetsGrainAreaFromTheReference) {
@@ -179,9 +278,10 @@ TEST(AnalysisAnalyze, TestAreaSetsGrainAreaFromTheReference) {
   o.grain_area.reset();
   o.test_area = 0.16;
   o.bootstrap = 5;
-  const AnalyzeResult r = analyze(ladder(), o);
-  EXPECT_DOUBLE_EQ(r.json["grain_area"].get<double>(),
-                   0.16 * find(r.json, "b5000")["phi_mean"].get<double>());
+  const AnalysisResult r = analyze(ladder(), o);
+  const nlohmann::json rj = to_json(r);
+  EXPECT_DOUBLE_EQ(rj["grain_area"].get<double>(),
+                   0.16 * find(rj, "b5000")["phi_mean"].get<double>());
 }
 
 TEST(AnalysisAnalyze, BadSeriesAreReportedAndTheOthersStillAnalysed) {
@@ -195,19 +295,20 @@ TEST(AnalysisAnalyze, BadSeriesAreReportedAndTheOthersStillAnalysed) {
   in.push_back(unreadable);
   AnalyzeOptions o = options_for(Method::kKde);
   o.bootstrap = 5;
-  const AnalyzeResult r = analyze(in, o);
-  ASSERT_TRUE(r.usable);
-  const auto& s = find(r.json, "short");
+  const AnalysisResult r = analyze(in, o);
+  const nlohmann::json rj = to_json(r);
+  ASSERT_FALSE(r.error);
+  const auto& s = find(rj, "short");
   EXPECT_NE(s["error"].get<std::string>().find("at least 50"), std::string::npos);
   EXPECT_NE(s["error"].get<std::string>().find("short.csv"), std::string::npos);
-  const auto& f = find(r.json, "far");
+  const auto& f = find(rj, "far");
   EXPECT_NE(f["error"].get<std::string>().find("does not overlap"), std::string::npos);
   EXPECT_TRUE(f["beta_rel"].is_null());
   EXPECT_TRUE(f.contains("phi_mean"));  // its own statistics are still there
-  EXPECT_NE(find(r.json, "broken")["error"].get<std::string>().find("phi"), std::string::npos);
-  EXPECT_TRUE(find(r.json, "b6500")["beta_rel"].is_number());
-  EXPECT_FALSE(r.json["ideal_quadron"].is_null());
-  EXPECT_EQ(r.json["ideal_quadron"]["points"], 5);
+  EXPECT_NE(find(rj, "broken")["error"].get<std::string>().find("phi"), std::string::npos);
+  EXPECT_TRUE(find(rj, "b6500")["beta_rel"].is_number());
+  EXPECT_FALSE(rj["ideal_quadron"].is_null());
+  EXPECT_EQ(rj["ideal_quadron"]["points"], 5);
 }
 
 // The server's mode: a series the data do not let the analysis use is an error naming it.
@@ -243,10 +344,11 @@ TEST(AnalysisAnalyze, EverySeriesThrowsNamingTheFirstThatCannotBeAnalysed) {
 TEST(AnalysisAnalyze, UnusableReferenceIsNotUsable) {
   std::vector<SeriesInput> in = ladder();
   in[1].phi.resize(20);
-  const AnalyzeResult r = analyze(in, options_for(Method::kKde));
-  EXPECT_FALSE(r.usable);
-  EXPECT_NE(r.json["error"].get<std::string>().find("b5000"), std::string::npos);
-  EXPECT_TRUE(find(r.json, "b6500").contains("phi_mean"));
+  const AnalysisResult r = analyze(in, options_for(Method::kKde));
+  const nlohmann::json rj = to_json(r);
+  EXPECT_TRUE(r.error);
+  EXPECT_NE(rj["error"].get<std::string>().find("b5000"), std::string::npos);
+  EXPECT_TRUE(find(rj, "b6500").contains("phi_mean"));
 }
 
 TEST(AnalysisAnalyze, InconsistentOptionsThrow) {

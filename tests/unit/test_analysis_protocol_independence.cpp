@@ -38,29 +38,34 @@ TEST(AnalysisProtocolIndependence, SameCurveIsCloseDifferentCurveIsFar) {
   std::map<std::string, std::vector<QuadronPoint>> same{
       {"negative_g", curve_points(556.5, {-1500, -500, 0, 1000, 2500}, 1)},
       {"rotating_g", curve_points(556.5, {-1200, -300, 700, 1800, 3000}, -1)}};
-  const auto s = protocol_independence_json(same, kLimits);
-  ASSERT_EQ(s["comparisons"].size(), 1u);
-  const auto& cs = s["comparisons"][0];
-  EXPECT_LT(std::abs(cs["z_nz_over_vg"].get<double>()), 2.0);
-  EXPECT_LT(cs["curve_max_z"].get<double>(), 2.0);
-  EXPECT_GT(cs["p_value"].get<double>(), 0.05);
+  const ProtocolIndependence s = protocol_independence(same, kLimits);
+  ASSERT_EQ(s.comparisons.size(), 1u);
+  const ProtocolComparison& cs = s.comparisons[0];
+  EXPECT_LT(std::abs(cs.z_nz_over_vg), 2.0);
+  ASSERT_TRUE(cs.curves_overlap);
+  EXPECT_LT(cs.curve_max_z, 2.0);
+  EXPECT_GT(cs.p_value, 0.05);
 
   std::map<std::string, std::vector<QuadronPoint>> different{
       {"negative_g", curve_points(556.5, {-1500, -500, 0, 1000, 2500}, 1)},
       {"rotating_g", curve_points(430.0, {-1200, -300, 700, 1800, 3000}, -1)}};
-  const auto d = protocol_independence_json(different, kLimits);
-  const auto& cd = d["comparisons"][0];
-  EXPECT_GT(std::abs(cd["z_nz_over_vg"].get<double>()), 5.0);
-  EXPECT_GT(cd["curve_max_z"].get<double>(), 5.0);
-  EXPECT_LT(cd["p_value"].get<double>(), 1e-4);
+  const ProtocolIndependence d = protocol_independence(different, kLimits);
+  ASSERT_EQ(d.comparisons.size(), 1u);
+  const ProtocolComparison& cd = d.comparisons[0];
+  EXPECT_GT(std::abs(cd.z_nz_over_vg), 5.0);
+  EXPECT_GT(cd.curve_max_z, 5.0);
+  EXPECT_LT(cd.p_value, 1e-4);
 }
 
 TEST(AnalysisProtocolIndependence, ProtocolWithOnePointHasAnErrorNotAFit) {
   std::map<std::string, std::vector<QuadronPoint>> in{
       {"a", curve_points(556.5, {-1500, 0, 2500}, 1)}, {"b", curve_points(556.5, {100}, 1)}};
-  const auto j = protocol_independence_json(in, kLimits);
-  EXPECT_TRUE(j["protocols"][1].contains("error"));
-  EXPECT_TRUE(j["comparisons"].empty());
+  const ProtocolIndependence p = protocol_independence(in, kLimits);
+  ASSERT_EQ(p.protocols.size(), 2u);
+  EXPECT_TRUE(p.protocols[0].fit);
+  EXPECT_FALSE(p.protocols[1].fit);
+  EXPECT_TRUE(p.protocols[1].error);
+  EXPECT_TRUE(p.comparisons.empty());
 }
 
 }  // namespace

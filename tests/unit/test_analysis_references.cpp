@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/analysis/analysis_json.h"
 #include "engine/analysis/analyze.h"
 #include "engine/analysis/logistic.h"
 #include "engine/analysis/multinomial_logistic.h"
@@ -101,13 +102,13 @@ TEST(AnalysisMultinomial, RecoversKnownAnswersAndIsInvariantUnderTheReference) {
 // errors (same data, so the difference is much smaller than either error), their bootstrap
 // errors are not larger, and both recover the known β_rel within 3 errors.
 TEST(AnalysisMultinomial, JointAndPairwiseAgreeAndJointIsNoLessPrecise) {
-  const auto joint = analyze(ladder(), options_for(Method::kLogistic));
-  const auto pair = analyze(ladder(), options_for(Method::kLogisticPairwise));
-  EXPECT_EQ(joint.json["method"], "logistic");
-  EXPECT_EQ(pair.json["method"], "logistic-pairwise");
+  const nlohmann::json joint = to_json(analyze(ladder(), options_for(Method::kLogistic)));
+  const nlohmann::json pair = to_json(analyze(ladder(), options_for(Method::kLogisticPairwise)));
+  EXPECT_EQ(joint["method"], "logistic");
+  EXPECT_EQ(pair["method"], "logistic-pairwise");
   for (const int beta : {3500, 6500, 8000}) {
-    const auto& j = find(joint.json, label(beta));
-    const auto& p = find(pair.json, label(beta));
+    const auto& j = find(joint, label(beta));
+    const auto& p = find(pair, label(beta));
     const double pj = j["beta_rel"].get<double>(), pp = p["beta_rel"].get<double>();
     const double sj = j["beta_rel_stderr"].get<double>(), sp = p["beta_rel_stderr"].get<double>();
     EXPECT_NEAR(pj, pp, 1.0 * sp) << beta;
@@ -122,8 +123,9 @@ TEST(AnalysisMultinomial, JointAndPairwiseAgreeAndJointIsNoLessPrecise) {
 TEST(AnalysisReferences, CanonicalSeriesDifferOnlyByAConstant) {
   for (const Method m : {Method::kKde, Method::kLogistic}) {
     const auto r = analyze(ladder(), options_for(m));
-    ASSERT_TRUE(r.json.contains("reference_consistency"));
-    const auto& c = r.json["reference_consistency"][0];
+    const nlohmann::json rj = to_json(r);
+    ASSERT_TRUE(rj.contains("reference_consistency"));
+    const auto& c = rj["reference_consistency"][0];
     ASSERT_FALSE(c.contains("error")) << c["error"];
     EXPECT_EQ(c["reference"], "b6500");
     EXPECT_EQ(c["method"], m == Method::kKde ? "kde" : "logistic-pairwise");
@@ -154,12 +156,13 @@ TEST(AnalysisReferences, ANonCanonicalSeriesIsFlaggedAndNonOverlappingOnesSkippe
   in.push_back(series("far", kEnsemble.sample_phi(200000, 500, 9)));
   for (const Method m : {Method::kKde, Method::kLogistic}) {
     const auto r = analyze(in, options_for(m));
+    const nlohmann::json rj = to_json(r);
     // The primary estimate leaves the far series out too (the joint fit takes only the
     // series that overlap the reference), with its own statistics kept.
-    EXPECT_TRUE(find(r.json, "far")["beta_rel"].is_null());
-    EXPECT_TRUE(find(r.json, "far")["phi_mean"].is_number());
-    EXPECT_TRUE(find(r.json, "wide")["beta_rel"].is_number());
-    const auto& c = r.json["reference_consistency"][0];
+    EXPECT_TRUE(find(rj, "far")["beta_rel"].is_null());
+    EXPECT_TRUE(find(rj, "far")["phi_mean"].is_number());
+    EXPECT_TRUE(find(rj, "wide")["beta_rel"].is_number());
+    const auto& c = rj["reference_consistency"][0];
     ASSERT_FALSE(c.contains("error")) << c["error"];
     EXPECT_FALSE(c["consistent_at_5pct"].get<bool>()) << c.dump();
     EXPECT_LT(c["p_value"].get<double>(), 1e-3);

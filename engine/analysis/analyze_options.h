@@ -1,0 +1,46 @@
+// The options of `analyze` (analyze.h), apart so that its result (analysis_result.h) can
+// record them.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/analysis/ideal_quadron.h"
+#include "engine/analysis/kde.h"
+
+namespace edwards::analysis {
+
+/// kKde: overlapping histograms; kLogistic: the joint multinomial logistic fit over all
+/// series; kLogisticPairwise: one logistic regression per series against the reference.
+enum class Method { kKde, kLogistic, kLogisticPairwise };
+/// "kde", "logistic" or "logistic-pairwise".
+std::optional<Method> parse_method(const std::string& name);
+std::string method_name(Method method);
+
+struct AnalyzeOptions {
+  std::string reference;  ///< defines beta_rel, ln_z_rel and (with test_area) V_g
+  /// Further references for the check that β relative to each differs from β relative to
+  /// `reference` only by a constant ("reference_consistency").
+  std::vector<std::string> references;
+  std::optional<double> grain_area;  ///< V_g in m²
+  std::optional<double> test_area;   ///< A_t in m²: V_g = A_t × φ̄ of the reference
+  PackingLimits limits;
+  Kernel kernel = Kernel::kGaussian;
+  Method method = Method::kKde;
+  std::size_t discard = 0;
+  bool curves = false;
+  std::size_t bootstrap = 200;
+  std::uint64_t seed = 1;
+  std::size_t points = 200;              ///< grid points of Q in the fit range
+  double target_mean_half_width = 1e-4;  ///< for taps_needed: half-width of φ̄'s 95 % CI
+  double target_std_relative = 0.05;     ///< for taps_needed: relative half-width of σ's CI
+  /// Throw SeriesNotAnalysable for the first series that cannot be analysed, instead of
+  /// reporting it in the document and analysing the others (the server: its caller asked for
+  /// those jobs and can wait for more taps or drop one).
+  bool every_series = false;
+};
+
+}  // namespace edwards::analysis
