@@ -10,13 +10,13 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/analysis/analysis_json.h"
 #include "engine/analysis/analyze.h"
 #include "engine/experiment/build_world.h"
 #include "engine/experiment/scene.h"
 #include "engine/version.h"
 #include "proto/metadata_text.h"
 #include "proto/tap_convert.h"
+#include "server/analysis_proto.h"
 #include "server/log.h"
 #include "server/status_text.h"
 
@@ -156,42 +156,6 @@ Status parse_page_token(grpc::ServerContext* context, const std::string& token,
   if (!value) return invalid_argument(context, "page_token", "not a token from this server");
   after = *value;
   return Status::OK;
-}
-
-// The structured fields of an Analysis from its JSON document (null numbers stay unset).
-void fill_analysis(const nlohmann::json& j, v1::Analysis* out) {
-  auto number = [](const nlohmann::json& o, const char* key) -> std::optional<double> {
-    if (!o.is_object() || !o.contains(key) || !o[key].is_number()) return std::nullopt;
-    return o[key].get<double>();
-  };
-  if (j.contains("reference") && j["reference"].is_string()) {
-    out->set_reference(j["reference"].get<std::string>());
-  }
-  if (const auto v = number(j, "grain_area")) out->set_grain_area(*v);
-  if (j.contains("series") && j["series"].is_array()) {
-    for (const nlohmann::json& s : j["series"]) {
-      v1::SeriesAnalysis* series = out->add_series();
-      series->set_name(s.value("name", ""));
-      if (const auto v = number(s, "n")) series->set_n(static_cast<std::int32_t>(*v));
-      if (const auto v = number(s, "phi_mean")) series->set_phi_mean(*v);
-      if (const auto v = number(s, "phi_std")) series->set_phi_std(*v);
-      if (const auto v = number(s, "beta_rel")) series->set_beta_rel(*v);
-      if (const auto v = number(s, "beta_rel_stderr")) series->set_beta_rel_stderr(*v);
-      if (s.contains("error") && s["error"].is_string()) {
-        series->set_error(s["error"].get<std::string>());
-      }
-    }
-  }
-  const nlohmann::json& fit = j.contains("ideal_quadron") ? j["ideal_quadron"] : nlohmann::json();
-  const auto nz = number(fit, "nz_over_vg");
-  const auto beta0 = number(fit, "beta0");
-  if (nz && beta0) {
-    v1::IdealQuadronFit* f = out->mutable_ideal_quadron();
-    f->set_nz_over_vg(*nz);
-    f->set_nz_over_vg_stderr(number(fit, "nz_over_vg_stderr").value_or(0.0));
-    f->set_beta0(*beta0);
-    f->set_beta0_stderr(number(fit, "beta0_stderr").value_or(0.0));
-  }
 }
 
 // The options of a GetAnalysis request, which do not depend on the stored data: INVALID_ARGUMENT
@@ -493,20 +457,20 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
     key["series"].push_back({in.name, in.phi.size(), *in.protocol});
   }
   const std::string key_text = key.dump();
-  if (std::optional<std::string> cached = c_.store.cached_analysis(key_text)) {
-    response->set_json(std::move(*cached));
-  } else {
-    try {
-      response->set_json(analysis::to_json(analysis::analyze(inputs, options)).dump());
-    } catch (const analysis::SeriesNotAnalysable& e) {
-      // Not ready (too few taps yet) or not comparable (no overlap): the request was fine.
-      return {StatusCode::FAILED_PRECONDITION, status_text(e.what())};
-    } catch (const std::invalid_argument& e) {
-      return invalid_argument(context, "", e.what());
-    }
-    c_.store.cache_analysis(key_text, response->json());
+  if (std::optional<std::string> cached = c_.store.cached_analysis(key_text);
+      cached && response->ParseFromString(*cached)) {
+    return Status::OK;
   }
-  fill_analysis(nlohmann::json::parse(response->json()), response);
+  response->Clear();
+  try {
+    to_proto(analysis::analyze(inputs, options), response);
+  } catch (const analysis::SeriesNotAnalysable& e) {
+    // Not ready (too few taps yet) or not comparable (no overlap): the request was fine.
+    return {StatusCode::FAILED_PRECONDITION, status_text(e.what())};
+  } catch (const std::invalid_argument& e) {
+    return invalid_argument(context, "", e.what());
+  }
+  c_.store.cache_analysis(key_text, response->SerializeAsString());
   return Status::OK;
 }
 

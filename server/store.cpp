@@ -93,6 +93,17 @@ CREATE TABLE job_runs (
 ) WITHOUT ROWID;
 )sql";
 
+// Version 5: the cache holds the served Analysis message (the document and its fields), not
+// the document alone; a cache, so the version 4 entries are dropped.
+constexpr const char* kSchemaV5 = R"sql(
+DROP TABLE analysis_cache;
+CREATE TABLE analysis_cache (
+  key TEXT PRIMARY KEY,
+  analysis BLOB NOT NULL,
+  created_ms INTEGER NOT NULL
+);
+)sql";
+
 constexpr const char* kJobColumns =
     "j.id, j.name, j.state, j.scene_json, j.request_id, j.priority, j.labels, j.created_ms, "
     "j.started_ms, j.finished_ms, j.error_message, j.taps_total, j.taps_done, s.n, s.mean, "
@@ -158,6 +169,11 @@ void migrate(sqlite::Database& db, const std::string& path) {
   if (version < 4) {
     sqlite::Transaction t(db);
     db.exec(std::string(kSchemaV4) + "PRAGMA user_version = 4;");
+    t.commit();
+  }
+  if (version < 5) {
+    sqlite::Transaction t(db);
+    db.exec(std::string(kSchemaV5) + "PRAGMA user_version = 5;");
     t.commit();
   }
 }
@@ -708,19 +724,20 @@ void Store::truncate_taps_after(std::int64_t id, std::int32_t tap) {
 
 std::optional<std::string> Store::cached_analysis(const std::string& key) const {
   const Reader db = reader();
-  sqlite::Statement s = db->prepare("SELECT json FROM analysis_cache WHERE key = ?1");
+  sqlite::Statement s = db->prepare("SELECT analysis FROM analysis_cache WHERE key = ?1");
   s.bind_text(1, key);
   if (!s.step()) return std::nullopt;
-  return s.column_text(0);
+  return s.column_blob(0);
 }
 
-void Store::cache_analysis(const std::string& key, const std::string& json) {
+void Store::cache_analysis(const std::string& key, const std::string& analysis) {
   std::lock_guard lock(write_mutex_);
   sqlite::Transaction t(writer_);
   writer_
-      .prepare("INSERT OR REPLACE INTO analysis_cache (key, json, created_ms) VALUES (?1, ?2, ?3)")
+      .prepare(
+          "INSERT OR REPLACE INTO analysis_cache (key, analysis, created_ms) VALUES (?1, ?2, ?3)")
       .bind_text(1, key)
-      .bind_text(2, json)
+      .bind_blob(2, analysis)
       .bind_int64(3, now_ms())
       .run();
   writer_

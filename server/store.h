@@ -66,8 +66,8 @@ struct JobFilter {
 // writer. Each write that changes a job bumps that job's change count and wakes wait_for_change.
 // Thread-safe.
 //
-// Schema (user_version 4; version 3 lacked job_runs, version 2 also jobs.code_version and
-// jobs.seed, version 1 also analysis_cache):
+// Schema (user_version 5; version 4 cached analyses as JSON documents, version 3 lacked
+// job_runs, version 2 also jobs.code_version and jobs.seed, version 1 also analysis_cache):
 //   jobs(id INTEGER PRIMARY KEY, name, state, scene_json, request_id UNIQUE (NULL: none),
 //        priority, labels JSON object, created_ms, started_ms, finished_ms, error_message,
 //        taps_total, taps_done, code_version ('' for jobs older than version 3),
@@ -76,12 +76,12 @@ struct JobFilter {
 //        segregation JSON, time, steps, relaxation_time; PRIMARY KEY (job_id, tap))
 //   checkpoints(job_id, tap, blob, created_ms; PRIMARY KEY (job_id, tap)): the newest 2
 //   job_summaries(job_id PRIMARY KEY, n, mean, std, mean_lo, mean_hi, std_lo, std_hi, last_phi)
-//   analysis_cache(key TEXT PRIMARY KEY, json, created_ms): the newest kAnalysesKept
+//   analysis_cache(key TEXT PRIMARY KEY, analysis BLOB, created_ms): the newest kAnalysesKept
 //   job_runs(job_id, first_tap, code_version, started_ms, stopped_ms (NULL: not recorded);
 //            PRIMARY KEY (job_id, first_tap)): which edwards measured which taps
 class Store {
  public:
-  static constexpr int kSchemaVersion = 4;
+  static constexpr int kSchemaVersion = 5;
   // 'EDWS': an edwardsd database (a run file is 'EDWD').
   static constexpr std::int32_t kApplicationId = 0x45445753;
   static constexpr int kCheckpointsKept = 2;
@@ -133,9 +133,10 @@ class Store {
   // measures them again) and recomputes taps_done and the summary.
   void truncate_taps_after(std::int64_t id, std::int32_t tap);
 
-  // Analysis documents by the text of their inputs (jobs, taps counted, options).
+  // Served analyses (bytes: edwardsd's serialized edwards.v1.Analysis) by the text of their
+  // inputs (jobs, taps counted, options).
   std::optional<std::string> cached_analysis(const std::string& key) const;
-  void cache_analysis(const std::string& key, const std::string& json);
+  void cache_analysis(const std::string& key, const std::string& analysis);
 
   // Taps with number > after_tap, in order; limit <= 0: all.
   std::vector<TapRecord> taps(std::int64_t id, std::int32_t after_tap, int limit) const;

@@ -513,6 +513,7 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
     v1::Analysis again;
     ASSERT_TRUE(results->GetAnalysis(&again_context, request, &again).ok());
     EXPECT_EQ(again.json(), analysis.json());
+    EXPECT_EQ(again.SerializeAsString(), analysis.SerializeAsString());  // fields too
     sqlite::Database db(dir_.file("server.sqlite"), SQLITE_OPEN_READONLY);
     sqlite::Statement count = db.prepare("SELECT count(*) FROM analysis_cache");
     ASSERT_TRUE(count.step());
@@ -558,8 +559,16 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   EXPECT_EQ(analysis.series(1).phi_mean(), served["series"][1]["phi_mean"].get<double>());
   ASSERT_TRUE(analysis.series(1).has_beta_rel());
   EXPECT_EQ(analysis.series(1).beta_rel(), served["series"][1]["beta_rel"].get<double>());
+  EXPECT_EQ(analysis.series(1).phi_std(), served["series"][1]["phi_std"].get<double>());
+  EXPECT_EQ(analysis.series(1).beta_rel_stderr(),
+            served["series"][1]["beta_rel_stderr"].get<double>());
   EXPECT_EQ(analysis.series(0).beta_rel(), 0.0);  // the reference
   EXPECT_EQ(analysis.grain_area(), served["grain_area"].get<double>());
+  ASSERT_EQ(analysis.has_ideal_quadron(), served["ideal_quadron"].is_object());
+  if (analysis.has_ideal_quadron()) {
+    EXPECT_EQ(analysis.ideal_quadron().nz_over_vg(),
+              served["ideal_quadron"]["nz_over_vg"].get<double>());
+  }
 
   grpc::ClientContext bad_context;
   v1::GetAnalysisRequest bad;

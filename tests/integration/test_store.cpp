@@ -116,6 +116,26 @@ TEST(Store, MigratesAVersion2DatabaseGivingEachJobItsSeed) {
   EXPECT_EQ(v.column_int64(0), Store::kSchemaVersion);
 }
 
+// Version 5 caches the served Analysis message (bytes, NULs included); the JSON documents of
+// version 4 are dropped with their table.
+TEST(Store, AVersion4DatabaseGetsTheMessageCache) {
+  TempDir dir;
+  const std::string path = dir.file("s.sqlite");
+  { Store store(path); }
+  {  // What version 4 looked like: analysis documents as JSON text.
+    sqlite::Database db(path, SQLITE_OPEN_READWRITE);
+    db.exec(
+        "DROP TABLE analysis_cache; CREATE TABLE analysis_cache (key TEXT PRIMARY KEY, json TEXT "
+        "NOT NULL, created_ms INTEGER NOT NULL); INSERT INTO analysis_cache VALUES ('k', '{}', "
+        "1); PRAGMA user_version = 4;");
+  }
+  Store store(path);
+  EXPECT_FALSE(store.cached_analysis("k"));
+  const std::string bytes("\x0a\x00\x01\xff", 4);
+  store.cache_analysis("k", bytes);
+  EXPECT_EQ(store.cached_analysis("k"), bytes);
+}
+
 TEST(Store, RefusesAForeignOrNewerDatabase) {
   TempDir dir;
   {
