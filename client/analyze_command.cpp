@@ -48,6 +48,17 @@ std::pair<std::string, std::string> split_assignment(const std::string& s,
   return {s.substr(0, eq), s.substr(eq + 1)};
 }
 
+// The flag that sets an option of the analysis (AnalysisOptionError::field).
+std::string flag_of(const std::string& field) {
+  if (field == "series") return "--series";
+  if (field == "reference") return "--reference";
+  if (field == "references") return "--references";
+  if (field == "grain_area") return "--grain-area";
+  if (field == "test_area") return "--test-area";
+  if (field == "limits") return "--rlp and --rcp";
+  return field;
+}
+
 void print_text(const nlohmann::json& j) {
   std::printf("reference %s, grain area %s m^2, method %s\n",
               j["reference"].get<std::string>().c_str(), j["grain_area"].dump().c_str(),
@@ -184,6 +195,9 @@ int run(const AnalyzeArgs& a, bool has_grain_area, bool has_test_area) {
       print_text(document);
     }
     return r.error ? 1 : 0;
+  } catch (const AnalysisOptionError& e) {
+    std::cerr << "edwards analyze: " << flag_of(e.field()) << ": " << e.what() << "\n";
+    return 2;
   } catch (const std::invalid_argument& e) {
     std::cerr << "edwards analyze: " << e.what() << "\n";
     return 2;

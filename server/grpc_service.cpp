@@ -6,7 +6,6 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -192,21 +191,26 @@ Status analysis_options(grpc::ServerContext* context, const v1::GetAnalysisReque
   return Status::OK;
 }
 
+// The request's field behind an option of the analysis (AnalysisOptionError::field): the
+// series are the jobs, and V_g comes from the reference's test square. Empty for the options
+// the server sets itself.
+std::string request_field(const std::string& option) {
+  if (option == "series") return "jobs";
+  if (option == "reference" || option == "test_area") return "reference";
+  return "";
+}
+
 // The stored taps of every job named, and V_g's test square from the reference's scene:
-// NOT_FOUND for an unknown job; INVALID_ARGUMENT for one named twice or a reference not among
-// them.
+// NOT_FOUND for an unknown job; INVALID_ARGUMENT for a reference not among them (a job named
+// twice is the analysis's to refuse).
 Status analysis_inputs(grpc::ServerContext* context, const Store& store,
                        const v1::GetAnalysisRequest& request, analysis::AnalyzeOptions& options,
                        std::vector<analysis::SeriesInput>& inputs) {
-  std::set<std::string> names;
   for (const std::string& name : request.jobs()) {
     JobRecord job;
     if (Status s = find_job(context, store, "jobs", name, job); !s.ok()) return s;
     analysis::SeriesInput in;
     in.name = in.source = job_name(job.id);
-    if (!names.insert(in.name).second) {
-      return invalid_argument(context, "jobs", in.name + " is given twice");
-    }
     for (const TapRecord& t : store.taps(job.id, 0, 0)) {
       in.phi.push_back(t.phi);
       if (!t.at_rest) ++in.not_at_rest;
@@ -467,8 +471,12 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
   } catch (const analysis::SeriesNotAnalysable& e) {
     // Not ready (too few taps yet) or not comparable (no overlap): the request was fine.
     return {StatusCode::FAILED_PRECONDITION, status_text(e.what())};
-  } catch (const std::invalid_argument& e) {
-    return invalid_argument(context, "", e.what());
+  } catch (const analysis::AnalysisOptionError& e) {
+    const std::string field = request_field(e.field());
+    if (field.empty()) {
+      return {StatusCode::INTERNAL, status_text("analysis option " + e.field() + ": " + e.what())};
+    }
+    return invalid_argument(context, field, e.what());
   }
   c_.store.cache_analysis(key_text, response->SerializeAsString());
   return Status::OK;

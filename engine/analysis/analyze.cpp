@@ -163,35 +163,33 @@ void validate(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& opti
   std::set<std::string> names;
   for (const auto& in : inputs) {
     if (!names.insert(in.name).second) {
-      throw std::invalid_argument("--series: the name '" + in.name + "' is given twice");
+      throw AnalysisOptionError("series", "the name '" + in.name + "' is given twice");
     }
   }
   if (!names.count(options.reference)) {
-    throw std::invalid_argument("--reference: no series is named '" + options.reference + "'");
+    throw AnalysisOptionError("reference", "no series is named '" + options.reference + "'");
   }
   std::set<std::string> further;
   for (const auto& r : options.references) {
-    if (!names.count(r)) {
-      throw std::invalid_argument("--references: no series is named '" + r + "'");
-    }
+    if (!names.count(r)) throw AnalysisOptionError("references", "no series is named '" + r + "'");
     if (r == options.reference) {
-      throw std::invalid_argument("--references: '" + r +
-                                  "' is the primary --reference; give the others");
+      throw AnalysisOptionError("references",
+                                "'" + r + "' is the primary reference; give the others");
     }
     if (!further.insert(r).second) {
-      throw std::invalid_argument("--references: '" + r + "' is given twice");
+      throw AnalysisOptionError("references", "'" + r + "' is given twice");
     }
   }
   if (options.grain_area.has_value() == options.test_area.has_value()) {
-    throw std::invalid_argument("give exactly one of --grain-area and --test-area");
+    throw AnalysisOptionError("grain_area", "give exactly one of grain_area and test_area");
   }
   const double area = options.grain_area ? *options.grain_area : *options.test_area;
   if (!(area > 0.0) || !std::isfinite(area)) {
-    throw std::invalid_argument(std::string(options.grain_area ? "--grain-area" : "--test-area") +
-                                " must be a positive number");
+    throw AnalysisOptionError(options.grain_area ? "grain_area" : "test_area",
+                              "must be a positive number");
   }
   if (!(options.limits.phi_rcp > options.limits.phi_rlp) || !(options.limits.phi_rlp > 0.0)) {
-    throw std::invalid_argument("--rlp and --rcp: need 0 < phi_rlp < phi_rcp");
+    throw AnalysisOptionError("limits", "need 0 < phi_rlp < phi_rcp");
   }
 }
 

@@ -30,7 +30,7 @@ struct SeriesInput {
 
 /// A series that the data do not let the analysis use: unreadable, fewer than kMinTaps taps
 /// after discarding, constant φ, or no overlap with the reference. A state of the data, not an
-/// inconsistent option (those are std::invalid_argument).
+/// inconsistent option (those are AnalysisOptionError).
 class SeriesNotAnalysable : public std::runtime_error {
  public:
   SeriesNotAnalysable(std::string series, const std::string& message)
@@ -41,10 +41,10 @@ class SeriesNotAnalysable : public std::runtime_error {
   std::string series_;
 };
 
-/// Runs the analysis. Throws std::invalid_argument for inconsistent options (unknown
-/// reference name, both or neither of grain_area/test_area, duplicate names, a further
-/// reference that is unknown or the primary one), and with `every_series`
-/// SeriesNotAnalysable.
+/// Runs the analysis. Throws AnalysisOptionError for inconsistent options (duplicate names,
+/// unknown reference name, a further reference that is unknown, repeated or the primary one,
+/// both or neither of grain_area/test_area or one not positive, limits out of order), in that
+/// order of checks, and with `every_series` SeriesNotAnalysable.
 AnalysisResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options);
 
 }  // namespace edwards::analysis

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,20 @@ struct AnalyzeOptions {
   /// reporting it in the document and analysing the others (the server: its caller asked for
   /// those jobs and can wait for more taps or drop one).
   bool every_series = false;
+};
+
+/// Options that do not fit each other or the inputs. `field` names the option as this library
+/// does ("series" for the inputs' names, "reference", "references", "grain_area", "test_area",
+/// "limits"); the message does not repeat it, so that each caller names it in its own terms
+/// (a command-line flag, a request field).
+class AnalysisOptionError : public std::invalid_argument {
+ public:
+  AnalysisOptionError(std::string field, const std::string& message)
+      : std::invalid_argument(message), field_(std::move(field)) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
 };
 
 }  // namespace edwards::analysis

@@ -66,11 +66,28 @@ expect_fail --series ref="$TMP/ref.csv" --reference ref --grain-area 0.1 --metho
 grep -q "unknown method 'foo'" "$TMP/e" || fail "method message"
 expect_fail --series ref="$TMP/ref.csv" --reference ref --json
 expect_fail --series ref="$TMP/ref.csv" --reference ref --grain-area 0.1 --test-area 0.16 --json
-expect_fail --series ref="$TMP/ref.csv" --reference other --grain-area 0.1 --json
-grep -q "no series is named 'other'" "$TMP/e" || fail "reference message"
-expect_fail --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref --references x \
+# The analysis names the option, the command line its flag: each message begins with it.
+expect_message() {  # expected-stderr-line args...
+  local want="$1"; shift
+  expect_fail "$@"
+  [ "$(cat "$TMP/e")" = "$want" ] || fail "message: got '$(cat "$TMP/e")', want '$want'"
+}
+expect_message "edwards analyze: --reference: no series is named 'other'" \
+  --series ref="$TMP/ref.csv" --reference other --grain-area 0.1 --json
+expect_message "edwards analyze: --references: no series is named 'x'" \
+  --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref --references x \
   --grain-area 0.1 --json
-grep -q "no series is named 'x'" "$TMP/e" || fail "references message"
+expect_message "edwards analyze: --references: 'ref' is the primary reference; give the others" \
+  --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref --references ref \
+  --grain-area 0.1 --json
+expect_message "edwards analyze: --series: the name 'ref' is given twice" \
+  --series ref="$TMP/ref.csv" --series ref="$TMP/a.csv" --reference ref --grain-area 0.1 --json
+expect_message "edwards analyze: --grain-area: must be a positive number" \
+  --series ref="$TMP/ref.csv" --reference ref --grain-area 0 --json
+expect_message "edwards analyze: --test-area: must be a positive number" \
+  --series ref="$TMP/ref.csv" --reference ref --test-area -1 --json
+expect_message "edwards analyze: --rlp and --rcp: need 0 < phi_rlp < phi_rcp" \
+  --series ref="$TMP/ref.csv" --reference ref --grain-area 0.1 --rlp 0.9 --rcp 0.85 --json
 expect_fail --series ref="$TMP/nophi.csv" --reference ref --grain-area 0.1 --json
 "$BIN" analyze --series ref="$TMP/ref.csv" --series a="$TMP/a.csv" --reference ref \
   --test-area 0.16 --method logistic --bootstrap 10 > "$TMP/text" 2>/dev/null \

@@ -586,8 +586,7 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   const grpc::Status refused = results->GetAnalysis(&twice_context, twice, &analysis);
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(trailing_field(twice_context), "jobs");
-  EXPECT_NE(refused.error_message().find("jobs/" + a.id()), std::string::npos)
-      << refused.error_message();
+  EXPECT_EQ(refused.error_message(), "jobs: the name 'jobs/" + a.id() + "' is given twice");
 
   // Series that do not overlap: the request is fine, the data do not allow it.
   grpc::ClientContext apart_context;

@@ -351,13 +351,36 @@ TEST(AnalysisAnalyze, UnusableReferenceIsNotUsable) {
   EXPECT_TRUE(find(rj, "b6500").contains("phi_mean"));
 }
 
-TEST(AnalysisAnalyze, InconsistentOptionsThrow) {
+// Each inconsistent option is an AnalysisOptionError naming it, with a message that does not:
+// the command line names the flag, the server the request's field.
+TEST(AnalysisAnalyze, InconsistentOptionsNameTheirField) {
+  const auto refusal = [](const std::vector<SeriesInput>& in, const AnalyzeOptions& o) {
+    try {
+      analyze(in, o);
+    } catch (const AnalysisOptionError& e) {
+      EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos) << e.what();
+      return e.field() + ": " + e.what();
+    }
+    return std::string("accepted");
+  };
   AnalyzeOptions o = options_for(Method::kKde);
   o.reference = "nope";
-  EXPECT_THROW(analyze(ladder(), o), std::invalid_argument);
+  EXPECT_EQ(refusal(ladder(), o), "reference: no series is named 'nope'");
+  std::vector<SeriesInput> twice = ladder();
+  twice.push_back(twice[0]);
+  EXPECT_EQ(refusal(twice, options_for(Method::kKde)), "series: the name 'b3500' is given twice");
   o = options_for(Method::kKde);
   o.test_area = 0.16;
-  EXPECT_THROW(analyze(ladder(), o), std::invalid_argument);
+  EXPECT_EQ(refusal(ladder(), o), "grain_area: give exactly one of grain_area and test_area");
+  o.grain_area.reset();
+  o.test_area = -1.0;
+  EXPECT_EQ(refusal(ladder(), o), "test_area: must be a positive number");
+  o = options_for(Method::kKde);
+  o.grain_area = 0.0;
+  EXPECT_EQ(refusal(ladder(), o), "grain_area: must be a positive number");
+  o = options_for(Method::kKde);
+  o.limits = {0.86, 0.85};
+  EXPECT_EQ(refusal(ladder(), o), "limits: need 0 < phi_rlp < phi_rcp");
 }
 
 TEST(AnalysisTapSeries, ParsesThePhiColumnAndNamesBadFields) {

@@ -174,13 +174,22 @@ TEST(AnalysisReferences, ANonCanonicalSeriesIsFlaggedAndNonOverlappingOnesSkippe
 }
 
 TEST(AnalysisReferences, BadReferencesAreRejected) {
+  const auto refusal = [](const AnalyzeOptions& o) {
+    try {
+      analyze(ladder(), o);
+    } catch (const AnalysisOptionError& e) {
+      EXPECT_EQ(e.field(), "references");
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
   AnalyzeOptions o = options_for(Method::kKde);
   o.references = {"nope"};
-  EXPECT_THROW(analyze(ladder(), o), std::invalid_argument);
+  EXPECT_EQ(refusal(o), "no series is named 'nope'");
   o.references = {"b5000"};
-  EXPECT_THROW(analyze(ladder(), o), std::invalid_argument);
+  EXPECT_EQ(refusal(o), "'b5000' is the primary reference; give the others");
   o.references = {"b6500", "b6500"};
-  EXPECT_THROW(analyze(ladder(), o), std::invalid_argument);
+  EXPECT_EQ(refusal(o), "'b6500' is given twice");
 }
 
 // The test statistic itself, on numbers with a known covariance (a common part, as the
