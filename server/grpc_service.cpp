@@ -467,7 +467,10 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
   }
   response->Clear();
   try {
-    to_proto(analysis::analyze(inputs, options), response);
+    const analysis::AnalysisResult result = analysis::analyze(inputs, options);
+    // Only a reference whose taps are not volume fractions gets this far unanalysed.
+    if (result.error) return {StatusCode::FAILED_PRECONDITION, status_text(*result.error)};
+    to_proto(result, response);
   } catch (const analysis::SeriesNotAnalysable& e) {
     // Not ready (too few taps yet) or not comparable (no overlap): the request was fine.
     return {StatusCode::FAILED_PRECONDITION, status_text(e.what())};

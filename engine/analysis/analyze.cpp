@@ -1,6 +1,7 @@
 #include "engine/analysis/analyze.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -17,6 +18,7 @@
 #include "engine/analysis/protocol_independence.h"
 #include "engine/analysis/reference_consistency.h"
 #include "engine/analysis/stats.h"
+#include "engine/analysis/tap_series.h"
 
 namespace edwards::analysis {
 
@@ -159,6 +161,20 @@ void refuse_series(SeriesState& s, const std::string& message, const AnalyzeOpti
   s.out->error = message;
 }
 
+// The first φ of the input that is not a volume fraction (tap k is the k-th value, before
+// discarding), as the tap-series reader words it.
+std::optional<std::string> bad_phi(const SeriesInput& in) {
+  for (std::size_t i = 0; i < in.phi.size(); ++i) {
+    char text[32];
+    const auto end = std::to_chars(text, text + sizeof(text), in.phi[i]).ptr;
+    if (const auto problem = phi_problem(in.phi[i], std::string_view(text, end - text))) {
+      return "series '" + in.name + "' (" + in.source + "): tap " + std::to_string(i + 1) + ": " +
+             *problem;
+    }
+  }
+  return std::nullopt;
+}
+
 void validate(const std::vector<SeriesInput>& inputs, const AnalyzeOptions& options) {
   std::set<std::string> names;
   for (const auto& in : inputs) {
@@ -215,8 +231,14 @@ AnalysisResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOpti
     s.out->discarded = options.discard;
     s.out->protocol = inputs[i].protocol;
     if (inputs[i].name == options.reference) ref_index = i;
+    // A series that is not one of volume fractions is reported even with every_series: no
+    // more taps can change it (so the server answers as `edwards analyze` does).
     if (inputs[i].error) {
-      refuse_series(s, *inputs[i].error, options);
+      s.out->error = *inputs[i].error;
+      continue;
+    }
+    if (const auto why = bad_phi(inputs[i])) {
+      s.out->error = *why;
       continue;
     }
     const std::size_t total = inputs[i].phi.size();

@@ -28,9 +28,9 @@ struct SeriesInput {
   std::optional<std::string> protocol;  ///< label for the protocol-independence comparison
 };
 
-/// A series that the data do not let the analysis use: unreadable, fewer than kMinTaps taps
-/// after discarding, constant φ, or no overlap with the reference. A state of the data, not an
-/// inconsistent option (those are AnalysisOptionError).
+/// A series that the data do not let the analysis use (with `every_series`): fewer than
+/// kMinTaps taps after discarding, constant φ, or no overlap with the reference. A state of the
+/// data, not an inconsistent option (those are AnalysisOptionError).
 class SeriesNotAnalysable : public std::runtime_error {
  public:
   SeriesNotAnalysable(std::string series, const std::string& message)

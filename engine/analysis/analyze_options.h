@@ -38,9 +38,11 @@ struct AnalyzeOptions {
   std::size_t points = 200;              ///< grid points of Q in the fit range
   double target_mean_half_width = 1e-4;  ///< for taps_needed: half-width of φ̄'s 95 % CI
   double target_std_relative = 0.05;     ///< for taps_needed: relative half-width of σ's CI
-  /// Throw SeriesNotAnalysable for the first series that cannot be analysed, instead of
-  /// reporting it in the document and analysing the others (the server: its caller asked for
-  /// those jobs and can wait for more taps or drop one).
+  /// Throw SeriesNotAnalysable for the first series that cannot be analysed (too few taps,
+  /// constant φ, no overlap), instead of reporting it in the result and analysing the others
+  /// (the server: its caller asked for those jobs and can wait for more taps or drop one). A
+  /// series that could not be read, or holds a φ that is not finite and positive, is reported
+  /// all the same: no more taps change it.
   bool every_series = false;
 };
 

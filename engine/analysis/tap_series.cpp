@@ -32,6 +32,14 @@ std::vector<std::string_view> split(std::string_view line) {
 
 }  // namespace
 
+std::optional<std::string> phi_problem(double phi, std::string_view text) {
+  // Appended rather than concatenated: GCC 12 warns (-Wrestrict) on "'" + std::string(text).
+  std::string why;
+  if (!std::isfinite(phi)) return why.append("'").append(text).append("' is not finite");
+  if (!(phi > 0.0)) return why.append(text).append(" is not positive");
+  return std::nullopt;
+}
+
 TapSeries parse_tap_series_csv(const std::string& text, const std::string& source) {
   std::istringstream in(text);
   std::string line;
@@ -62,8 +70,7 @@ TapSeries parse_tap_series_csv(const std::string& text, const std::string& sourc
     if (ec != std::errc() || end != f.data() + f.size()) {
       throw TapSeriesError(where + ": '" + std::string(f) + "' is not a number");
     }
-    if (!std::isfinite(v)) throw TapSeriesError(where + ": '" + std::string(f) + "' is not finite");
-    if (!(v > 0.0)) throw TapSeriesError(where + ": " + std::string(f) + " is not positive");
+    if (const auto problem = phi_problem(v, f)) throw TapSeriesError(where + ": " + *problem);
     series.phi.push_back(v);
     if (rest_col < fields.size() && fields[rest_col] == "0") ++series.not_at_rest;
   }

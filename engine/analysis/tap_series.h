@@ -3,8 +3,10 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace edwards::analysis {
@@ -19,6 +21,10 @@ struct TapSeries {
   std::vector<double> phi;
   std::size_t not_at_rest = 0;  ///< rows whose `at_rest` column (when present) is 0
 };
+
+/// Why `phi` is not a measured volume fraction (not finite, or not positive: an empty test
+/// square measures 0), or nothing. `text` is the value as its input wrote it.
+std::optional<std::string> phi_problem(double phi, std::string_view text);
 
 /// Parses CSV text. Every φ must be a finite positive number; an empty field (a value that
 /// does not exist) is an error too. `source` names the input in messages.

@@ -603,6 +603,83 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
       << no_overlap.error_message();
 }
 
+// A job whose test square is empty (above the pile) measures phi = 0 at every tap. GetAnalysis
+// treats its series as `edwards analyze` does: reported with the tap that is not a volume
+// fraction, the other jobs analysed; as the reference, the request cannot be answered.
+TEST_F(ServerTest, AnalysisReportsASeriesWithPhiZeroAndAnalysesTheOthers) {
+  const auto server = start({"--workers", "2"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  constexpr int kAnalysisTaps = 60;
+  const nlohmann::json pile = nlohmann::json::parse(test_support::small_scene(kAnalysisTaps, 100));
+  nlohmann::json above = pile;
+  above["measure"]["test_volume"]["y"] = 0.3;  // the pile is about 0.06 high
+  const v1::Job a = submit_ok(*jobs, pile.dump());
+  const v1::Job empty = submit_ok(*jobs, above.dump());
+  for (const auto& j : {a, empty}) {
+    ASSERT_EQ(test_support::watch_to_end(*jobs, j.name()).messages.back().state(),
+              v1::Job::SUCCEEDED);
+  }
+  ASSERT_EQ(test_support::stored_phi(channel, empty.name()).front(), 0.0);
+
+  const auto results = v1::Results::NewStub(channel);
+  auto analyse = [&](const std::string& reference, v1::Analysis& analysis) {
+    grpc::ClientContext context;
+    v1::GetAnalysisRequest request;
+    request.add_jobs(a.name());
+    request.add_jobs(empty.name());
+    request.set_reference(reference);
+    request.set_bootstrap(20);
+    return results->GetAnalysis(&context, request, &analysis);
+  };
+  v1::Analysis analysis;
+  const grpc::Status status = analyse(a.name(), analysis);
+  ASSERT_TRUE(status.ok()) << status.error_code() << " " << status.error_message();
+  ASSERT_EQ(analysis.series_size(), 2);
+  EXPECT_TRUE(analysis.series(0).error().empty()) << analysis.series(0).error();
+  EXPECT_TRUE(analysis.series(0).has_phi_mean());
+  EXPECT_EQ(analysis.series(0).beta_rel(), 0.0);
+  const std::string& why = analysis.series(1).error();
+  EXPECT_NE(why.find(empty.name()), std::string::npos) << why;
+  EXPECT_NE(why.find("tap 1: 0 is not positive"), std::string::npos) << why;
+  EXPECT_FALSE(analysis.series(1).has_phi_mean());
+  EXPECT_FALSE(analysis.series(1).has_beta_rel());
+  const nlohmann::json served = nlohmann::json::parse(analysis.json());
+  EXPECT_EQ(served["series"][1]["error"], why);
+  EXPECT_FALSE(served.contains("error"));
+
+  // The same series as files: `edwards analyze` reports the zero and analyses the pile.
+  std::string series_args;
+  for (const auto& j : {a, empty}) {
+    grpc::ClientContext c;
+    v1::ListTapsRequest r;
+    r.set_parent(j.name());
+    v1::ListTapsResponse taps;
+    ASSERT_TRUE(results->ListTaps(&c, r, &taps).ok());
+    const std::string csv = dir_.file("job" + j.id() + ".csv");
+    TapCsvWriter writer(csv, false);
+    for (const v1::Tap& t : taps.taps()) writer.on_tap(convert::to_record(t));
+    writer.close();
+    series_args += " --series " + j.name() + "=" + csv;
+  }
+  const std::string out = dir_.file("analyze.json");
+  const std::string command = std::string(EDWARDS_BIN_DIR "/edwards analyze") + series_args +
+                              " --reference " + a.name() + " --test-area 0.0025 --bootstrap 20" +
+                              " --json > " + out + " 2>/dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const nlohmann::json local = nlohmann::json::parse(std::ifstream(out));
+  EXPECT_NE(local["series"][1]["error"].get<std::string>().find("0 is not positive"),
+            std::string::npos);
+  EXPECT_EQ(local["series"][0]["phi_mean"], served["series"][0]["phi_mean"]);
+
+  // With the empty square as the reference nothing can be compared: the data's fault.
+  grpc::ClientContext context;
+  const grpc::Status refused = analyse(empty.name(), analysis);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(refused.error_message().find("tap 1: 0 is not positive"), std::string::npos)
+      << refused.error_message();
+}
+
 // GetAnalysis refusals say whose fault they are: the request's (INVALID_ARGUMENT naming the
 // field, NOT_FOUND) or the data's (FAILED_PRECONDITION naming the job: too few taps yet).
 TEST_F(ServerTest, AnalysisRefusalsTellTheRequestFromTheData) {

@@ -341,6 +341,35 @@ TEST(AnalysisAnalyze, EverySeriesThrowsNamingTheFirstThatCannotBeAnalysed) {
   EXPECT_NO_THROW(analyze(ladder(), o));
 }
 
+// A φ that is not a volume fraction (an empty test square measures 0) makes its series
+// unusable whatever more taps come: reported, never thrown, also in the server's mode, so
+// the other series are analysed as `edwards analyze` does with such a file.
+TEST(AnalysisAnalyze, APhiThatIsNotAVolumeFractionIsReportedEvenWithEverySeries) {
+  AnalyzeOptions o = options_for(Method::kKde);
+  o.bootstrap = 5;
+  o.every_series = true;
+  std::vector<SeriesInput> in = ladder();
+  SeriesInput zero = quadron_series("zero", 6000, 100, 43);
+  zero.phi[6] = 0.0;
+  in.push_back(zero);
+  SeriesInput nan = quadron_series("nan", 6000, 100, 44);
+  nan.phi[0] = std::nan("");
+  in.push_back(nan);
+  const AnalysisResult r = analyze(in, o);
+  ASSERT_FALSE(r.error);
+  EXPECT_EQ(r.series[5].error, "series 'zero' (zero.csv): tap 7: 0 is not positive");
+  EXPECT_EQ(r.series[6].error, "series 'nan' (nan.csv): tap 1: 'nan' is not finite");
+  EXPECT_FALSE(r.series[5].statistics);
+  EXPECT_TRUE(r.series[2].compactivity);
+  ASSERT_TRUE(r.ideal_quadron);
+  EXPECT_EQ(r.ideal_quadron->points, 5);
+
+  o.reference = "zero";
+  const AnalysisResult no_reference = analyze(in, o);
+  ASSERT_TRUE(no_reference.error);
+  EXPECT_NE(no_reference.error->find("tap 7: 0 is not positive"), std::string::npos);
+}
+
 TEST(AnalysisAnalyze, UnusableReferenceIsNotUsable) {
   std::vector<SeriesInput> in = ladder();
   in[1].phi.resize(20);
