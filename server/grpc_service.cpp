@@ -215,14 +215,16 @@ Status analysis_inputs(grpc::ServerContext* context, const Store& store,
       in.phi.push_back(t.phi);
       if (!t.at_rest) ++in.not_at_rest;
     }
-    const Scene scene = parse_scene(nlohmann::json::parse(job.scene_json));
-    // Labelled by protocol, so the analysis fits each protocol on its own and compares them.
-    in.protocol = std::string(protocol_kind_name(scene.protocol.kind));
-    if (in.name == options.reference) {
-      // V_g = A_t x mean phi of the reference: A_t from the reference's test square.
-      const TestVolume square = test_volume_of(scene);
-      options.test_area = square.size * square.size;
+    if (!job.facts) {
+      return {StatusCode::FAILED_PRECONDITION,
+              in.name +
+                  " was stored with a scene this edwardsd cannot read, so its protocol and "
+                  "test square are unknown"};
     }
+    // Labelled by protocol, so the analysis fits each protocol on its own and compares them.
+    in.protocol = job.facts->protocol;
+    // V_g = A_t x mean phi of the reference: A_t from the reference's test square.
+    if (in.name == options.reference) options.test_area = job.facts->test_area;
     inputs.push_back(std::move(in));
   }
   if (!options.test_area) return invalid_argument(context, "reference", "not one of the jobs");
@@ -265,38 +267,34 @@ Status JobsService::SubmitJob(grpc::ServerContext* context, const v1::SubmitJobR
   } catch (const nlohmann::json::exception& e) {
     return invalid_argument(context, "scene_json", std::string("not JSON: ") + e.what());
   }
-  std::int32_t taps = 0;
-  std::string scene_name;
-  std::uint64_t seed = 1;
+  NewJob job;
+  job.scene_json = request->scene_json();
+  job.request_id = request->request_id();
+  job.priority = request->priority();
+  job.labels = {request->labels().begin(), request->labels().end()};
+  job.code_version = version_string();
   try {
     const Scene scene = parse_scene(source);
     if (scene.protocol.kind == ProtocolKind::kNone) {
       return invalid_argument(context, "protocol.kind",
                               "the server runs tapping scenes (negative_g or rotating_g)");
     }
-    const int grains = total_grain_count(scene);
-    if (grains > c_.limits.max_grains) {
-      return {StatusCode::RESOURCE_EXHAUSTED,
-              "grains: " + std::to_string(grains) + " grains, more than the server's limit of " +
-                  std::to_string(c_.limits.max_grains) + " (--max-grains)"};
+    // Read here once and stored with the job: nothing later parses the scene for them.
+    job.facts = scene_facts(scene);
+    if (job.facts.grains > c_.limits.max_grains) {
+      return {StatusCode::RESOURCE_EXHAUSTED, "grains: " + std::to_string(job.facts.grains) +
+                                                  " grains, more than the server's limit of " +
+                                                  std::to_string(c_.limits.max_grains) +
+                                                  " (--max-grains)"};
     }
     check_scene(scene);  // what building the world would refuse; a worker builds it, once
-    taps = scene.protocol.taps;
-    scene_name = scene.name;
-    seed = scene.seed;
+    job.taps_total = scene.protocol.taps;
+    job.name = scene.name;
+    job.seed = scene.seed;
   } catch (const SceneError& e) {
     add_field(context, e.field());
     return {StatusCode::INVALID_ARGUMENT, status_text(e.what())};
   }
-
-  NewJob job{scene_name,
-             request->scene_json(),
-             request->request_id(),
-             request->priority(),
-             {request->labels().begin(), request->labels().end()},
-             taps,
-             version_string(),
-             seed};
   std::lock_guard lock(submit_mutex_);
   if (c_.queue.full()) {
     return {StatusCode::RESOURCE_EXHAUSTED,
@@ -305,8 +303,9 @@ Status JobsService::SubmitJob(grpc::ServerContext* context, const v1::SubmitJobR
   auto [record, inserted] = c_.store.insert_job(job);
   if (inserted) {
     c_.queue.push(record.id, record.priority);
-    log_line("job " + std::to_string(record.id) + ": queued (scene " + scene_name + ", " +
-             std::to_string(taps) + " taps, priority " + std::to_string(record.priority) + ")");
+    log_line("job " + std::to_string(record.id) + ": queued (scene " + job.name + ", " +
+             std::to_string(job.taps_total) + " taps, priority " + std::to_string(record.priority) +
+             ")");
   }
   to_proto(record, response);
   return Status::OK;

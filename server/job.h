@@ -6,6 +6,10 @@
 #include <string>
 #include <string_view>
 
+namespace edwards {
+struct Scene;
+}
+
 namespace edwards::server {
 
 // The life of a job: QUEUED -> RUNNING -> SUCCEEDED | FAILED | CANCELLED. A RUNNING job whose
@@ -33,6 +37,16 @@ struct JobSummary {
   double last_phi = 0.0;
 };
 
+// What the server needs of a job's scene besides running it, taken once when the job is stored
+// (submit, merge, import; schema version 6 filled them for older jobs), so that reading a job
+// never parses its scene again.
+struct SceneFacts {
+  std::string protocol;     // protocol_kind_name: "negative_g" or "rotating_g"
+  double test_area = 0.0;   // A_t in m²: the test square's (test_volume_of), for V_g
+  std::int32_t grains = 0;  // total_grain_count
+};
+SceneFacts scene_facts(const Scene& scene);
+
 // One row of the jobs table with its summary. Times in milliseconds since the Unix epoch,
 // 0 when not reached.
 struct JobRecord {
@@ -52,6 +66,8 @@ struct JobRecord {
   JobSummary summary;
   std::string code_version;  // edwards version_string() that ran it; empty before schema 3
   std::uint64_t seed = 1;    // the scene's seed
+  // Absent for a job stored before version 6 whose scene this edwards cannot parse.
+  std::optional<SceneFacts> facts;
 };
 
 // One run of a job by a worker: the edwards version that measured its taps from `first_tap`

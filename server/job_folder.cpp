@@ -404,6 +404,7 @@ ImportedJob read_job_folder(const std::string& dir) {
     throw JobFolderError(scene_file + ": protocol.kind: not a tapping scene");
   }
   job.scene_json = *scene_text;
+  job.facts = scene_facts(scene);
   const auto mismatch = [&](const std::string& key, const std::string& got,
                             const std::string& scene_value) {
     throw JobFolderError(job_file + ": " + key + ": " + got + ", but " + scene_file + " has " +

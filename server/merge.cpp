@@ -84,6 +84,7 @@ ImportedJob ended_job_of(const RunFile& run, const std::string& path,
   job.seed = run.seed();
   job.code_version = run.code_version();
   job.taps_total = scene.protocol.taps;
+  job.facts = scene_facts(scene);
   job.request_id = merge_request_id(job.scene_json, job.seed, job.code_version, run.created_at());
   job.labels["source"] = "merge";
   if (const auto index = sweep_index_of(path)) job.labels["sweep_index"] = *index;

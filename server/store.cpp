@@ -104,10 +104,19 @@ CREATE TABLE analysis_cache (
 );
 )sql";
 
+// Version 6: what the server needs of each job's scene (SceneFacts), stored with the job so
+// that GetAnalysis does not parse every job's scene again; filled from scene_json.
+constexpr const char* kSchemaV6 = R"sql(
+ALTER TABLE jobs ADD COLUMN protocol TEXT;
+ALTER TABLE jobs ADD COLUMN test_area REAL;
+ALTER TABLE jobs ADD COLUMN grains INTEGER;
+)sql";
+
 constexpr const char* kJobColumns =
     "j.id, j.name, j.state, j.scene_json, j.request_id, j.priority, j.labels, j.created_ms, "
     "j.started_ms, j.finished_ms, j.error_message, j.taps_total, j.taps_done, s.n, s.mean, "
-    "s.std, s.mean_lo, s.mean_hi, s.std_lo, s.std_hi, s.last_phi, j.code_version, j.seed";
+    "s.std, s.mean_lo, s.mean_hi, s.std_lo, s.std_hi, s.last_phi, j.code_version, j.seed, "
+    "j.protocol, j.test_area, j.grains";
 constexpr const char* kJobFrom = " FROM jobs j LEFT JOIN job_summaries s ON s.job_id = j.id";
 
 std::int64_t now_ms() {
@@ -127,6 +136,32 @@ void fill_seeds(sqlite::Database& db) {
   sqlite::Statement update = db.prepare("UPDATE jobs SET seed = ?2 WHERE id = ?1");
   for (const auto& [id, seed] : seeds) {
     update.bind_int64(1, id).bind_int64(2, static_cast<std::int64_t>(seed)).run();
+  }
+}
+
+// Jobs stored before version 6 get the facts of their scene. A scene this parser refuses (one
+// stored before it became stricter) leaves them NULL: such a job could not run here either.
+void fill_scene_facts(sqlite::Database& db) {
+  std::vector<std::pair<std::int64_t, SceneFacts>> facts;
+  {
+    sqlite::Statement s = db.prepare("SELECT id, scene_json FROM jobs");
+    while (s.step()) {
+      try {
+        facts.emplace_back(s.column_int64(0),
+                           scene_facts(parse_scene(nlohmann::json::parse(s.column_text(1)))));
+      } catch (const std::exception&) {
+        // left NULL
+      }
+    }
+  }
+  sqlite::Statement update =
+      db.prepare("UPDATE jobs SET protocol = ?2, test_area = ?3, grains = ?4 WHERE id = ?1");
+  for (const auto& [id, f] : facts) {
+    update.bind_int64(1, id)
+        .bind_text(2, f.protocol)
+        .bind_double(3, f.test_area)
+        .bind_int64(4, f.grains)
+        .run();
   }
 }
 
@@ -176,6 +211,13 @@ void migrate(sqlite::Database& db, const std::string& path) {
     db.exec(std::string(kSchemaV5) + "PRAGMA user_version = 5;");
     t.commit();
   }
+  if (version < 6) {
+    sqlite::Transaction t(db);
+    db.exec(kSchemaV6);
+    fill_scene_facts(db);
+    db.exec("PRAGMA user_version = 6;");
+    t.commit();
+  }
 }
 
 double column_or_zero(const sqlite::Statement& s, int column) {
@@ -214,6 +256,10 @@ JobRecord read_job(const sqlite::Statement& s) {
   }
   j.code_version = s.column_text(21);
   j.seed = static_cast<std::uint64_t>(s.column_int64(22));
+  if (!s.is_null(23)) {
+    j.facts = SceneFacts{s.column_text(23), column_or_zero(s, 24),
+                         static_cast<std::int32_t>(s.column_int64(25))};
+  }
   return j;
 }
 
@@ -325,7 +371,8 @@ std::int64_t Store::insert_job_row(const NewJob& job, JobState state, std::int64
   for (const auto& [k, v] : job.labels) labels[k] = v;
   sqlite::Statement s = writer_.prepare(
       "INSERT INTO jobs (name, state, scene_json, request_id, priority, labels, created_ms, "
-      "taps_total, code_version, seed) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
+      "taps_total, code_version, seed, protocol, test_area, grains) VALUES (?1, ?2, ?3, ?4, ?5, "
+      "?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
   s.bind_text(1, job.name).bind_text(2, to_string(state)).bind_text(3, job.scene_json);
   if (job.request_id.empty()) {
     s.bind_null(4);
@@ -338,6 +385,9 @@ std::int64_t Store::insert_job_row(const NewJob& job, JobState state, std::int64
       .bind_int64(8, job.taps_total)
       .bind_text(9, job.code_version)
       .bind_int64(10, static_cast<std::int64_t>(job.seed))
+      .bind_text(11, job.facts.protocol)
+      .bind_double(12, job.facts.test_area)
+      .bind_int64(13, job.facts.grains)
       .run();
   return sqlite3_last_insert_rowid(writer_.get());
 }

@@ -26,6 +26,7 @@ struct NewJob {
   std::int32_t taps_total = 0;
   std::string code_version;  // the edwards that runs (or ran) it
   std::uint64_t seed = 1;    // the scene's seed
+  SceneFacts facts;          // scene_facts of the scene
 };
 
 // A job stored whole by Store::import_job: one that ran elsewhere (the run file of `edwards task`
@@ -66,12 +67,14 @@ struct JobFilter {
 // writer. Each write that changes a job bumps that job's change count and wakes wait_for_change.
 // Thread-safe.
 //
-// Schema (user_version 5; version 4 cached analyses as JSON documents, version 3 lacked
-// job_runs, version 2 also jobs.code_version and jobs.seed, version 1 also analysis_cache):
+// Schema (user_version 6; version 5 lacked jobs.protocol, test_area and grains, version 4 also
+// cached analyses as JSON documents, version 3 also lacked job_runs, version 2 also
+// jobs.code_version and jobs.seed, version 1 also analysis_cache):
 //   jobs(id INTEGER PRIMARY KEY, name, state, scene_json, request_id UNIQUE (NULL: none),
 //        priority, labels JSON object, created_ms, started_ms, finished_ms, error_message,
 //        taps_total, taps_done, code_version ('' for jobs older than version 3),
-//        seed (uint64 as its int64 bit pattern))
+//        seed (uint64 as its int64 bit pattern), protocol, test_area, grains (SceneFacts;
+//        NULL for an older job whose scene the migration could not parse))
 //   taps(job_id, tap, phi, phi_left, phi_right, kinetic_energy, at_rest, sxx, sxy, syx, syy,
 //        segregation JSON, time, steps, relaxation_time; PRIMARY KEY (job_id, tap))
 //   checkpoints(job_id, tap, blob, created_ms; PRIMARY KEY (job_id, tap)): the newest 2
@@ -81,7 +84,7 @@ struct JobFilter {
 //            PRIMARY KEY (job_id, first_tap)): which edwards measured which taps
 class Store {
  public:
-  static constexpr int kSchemaVersion = 5;
+  static constexpr int kSchemaVersion = 6;
   // 'EDWS': an edwardsd database (a run file is 'EDWD').
   static constexpr std::int32_t kApplicationId = 0x45445753;
   static constexpr int kCheckpointsKept = 2;

@@ -56,9 +56,10 @@ std::string error_of(const std::function<void()>& f) {
 // queued as a worker leaves it; its run recorded under the version "test-1".
 std::int64_t partly_run_job(Store& store, const std::string& scene_json, int stop_after,
                             const std::string& request_id = "campaign/t/small") {
-  NewJob job{"server-test", scene_json, request_id, 3, {{"campaign", "t"}}, kTaps, "test-1", 11};
-  const std::int64_t id = store.insert_job(job).first.id;
   const Scene scene = parse_scene(nlohmann::json::parse(scene_json));
+  NewJob job{"server-test", scene_json, request_id,        3, {{"campaign", "t"}}, kTaps,
+             "test-1",      11,         scene_facts(scene)};
+  const std::int64_t id = store.insert_job(job).first.id;
   World world = build_world(scene);
   TappingRun run(scene, world);
   store.start_run(id, 1, "test-1");
@@ -141,7 +142,7 @@ TEST_F(JobFolderTest, AJobWithoutRequestIdGetsOneFromItsIdentity) {
 TEST_F(JobFolderTest, ARequestIdTakenByAJobOfAnotherSceneIsRefused) {
   export_job_folder(store_, id_, folder("one").string());
   Store other(dir_.file("b.sqlite"));
-  other.insert_job(NewJob{"x", "{}", "campaign/t/small", 0, {}, 1, "v", 1});
+  other.insert_job(NewJob{"x", "{}", "campaign/t/small", 0, {}, 1, "v", 1, {}});
   const std::string e = error_of([&] { import_job_folder(other, folder("one").string()); });
   EXPECT_NE(e.find("one/job.json: request_id: 'campaign/t/small' is already jobs/1, a job of "
                    "another scene"),

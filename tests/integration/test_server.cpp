@@ -680,6 +680,59 @@ TEST_F(ServerTest, AnalysisReportsASeriesWithPhiZeroAndAnalysesTheOthers) {
       << refused.error_message();
 }
 
+// A database of the schema before scene facts: the migration fills them, and GetAnalysis reads
+// them (protocol label, V_g from the reference's test square) without the scene; a job whose
+// scene this edwardsd cannot parse is FAILED_PRECONDITION, named.
+TEST_F(ServerTest, AnalysisOfJobsMigratedFromVersion5UsesTheirStoredSceneFacts) {
+  const std::string path = dir_.file("server.sqlite");
+  const nlohmann::json scene = nlohmann::json::parse(test_support::small_scene(60, 100));
+  std::int64_t ok = 0, unreadable = 0;
+  {
+    server::Store store(path);
+    server::ImportedJob job;
+    job.job = server::NewJob{"server-test", scene.dump(), "", 0, {}, 60, "old", 1, {}};
+    std::mt19937 random(7);
+    std::normal_distribution<double> phi(0.82, 0.003);
+    for (std::int32_t t = 1; t <= 60; ++t) {
+      TapRecord r;
+      r.tap = t;
+      r.phi = phi(random);
+      r.at_rest = true;
+      job.taps.push_back(r);
+    }
+    ok = store.import_job(job).first.id;
+    job.job.scene_json = R"({"name": "older"})";
+    job.job.request_id = "older";
+    unreadable = store.import_job(job).first.id;
+    sqlite::Database db(path, SQLITE_OPEN_READWRITE);
+    db.exec(
+        "ALTER TABLE jobs DROP COLUMN protocol; ALTER TABLE jobs DROP COLUMN test_area; ALTER "
+        "TABLE jobs DROP COLUMN grains; PRAGMA user_version = 5;");
+  }
+  const auto server = start({"--workers", "1"});
+  const auto results = v1::Results::NewStub(server->channel());
+  auto analyse = [&](std::int64_t id, v1::Analysis& analysis) {
+    grpc::ClientContext context;
+    v1::GetAnalysisRequest request;
+    request.add_jobs(std::to_string(id));
+    request.set_reference(std::to_string(id));
+    request.set_bootstrap(10);
+    return results->GetAnalysis(&context, request, &analysis);
+  };
+  v1::Analysis analysis;
+  const grpc::Status status = analyse(ok, analysis);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  const nlohmann::json served = nlohmann::json::parse(analysis.json());
+  EXPECT_EQ(served["test_area"], 0.05 * 0.05);  // small_scene's test square
+  EXPECT_EQ(served["series"][0]["protocol"], "negative_g");
+  const grpc::Status refused = analyse(unreadable, analysis);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(refused.error_message(),
+            "jobs/" + std::to_string(unreadable) +
+                " was stored with a scene this edwardsd cannot read, so its protocol and test "
+                "square are unknown");
+}
+
 // GetAnalysis refusals say whose fault they are: the request's (INVALID_ARGUMENT naming the
 // field, NOT_FOUND) or the data's (FAILED_PRECONDITION naming the job: too few taps yet).
 TEST_F(ServerTest, AnalysisRefusalsTellTheRequestFromTheData) {
@@ -765,8 +818,15 @@ TEST(WorkerTest, AJobWithTapsButNoUsableCheckpointFailsInsteadOfStartingOver) {
   {
     server::Store store(db);
     id = store
-             .insert_job(server::NewJob{
-                 "server-test", test_support::small_scene(kTaps, 3), "", 0, {}, kTaps, "old", 11})
+             .insert_job(server::NewJob{"server-test",
+                                        test_support::small_scene(kTaps, 3),
+                                        "",
+                                        0,
+                                        {},
+                                        kTaps,
+                                        "old",
+                                        11,
+                                        {}})
              .first.id;
     TapRecord t;
     t.tap = 1;

@@ -3,9 +3,13 @@
 
 #include <atomic>
 #include <chrono>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
 #include <thread>
 #include <vector>
 
+#include "engine/experiment/scene.h"
 #include "server/job_queue.h"
 #include "server/store.h"
 #include "storage/sqlite.h"
@@ -17,8 +21,21 @@ namespace {
 using test_support::TempDir;
 
 NewJob new_job(const std::string& request_id = "", std::int32_t priority = 0) {
-  return NewJob{"scene", "{}", request_id, priority, {{"sweep", "a"}}, 10, "v", 7};
+  return NewJob{"scene",
+                "{}",
+                request_id,
+                priority,
+                {{"sweep", "a"}},
+                10,
+                "v",
+                7,
+                {"negative_g", 0.0025, 30}};
 }
+
+// The columns that version 6 added: dropped to turn a new database into an older one.
+const std::string kWithoutSceneFacts =
+    "ALTER TABLE jobs DROP COLUMN protocol; ALTER TABLE jobs DROP COLUMN test_area; ALTER TABLE "
+    "jobs DROP COLUMN grains;";
 
 TapRecord tap(std::int32_t n, double phi) {
   TapRecord t;
@@ -60,10 +77,10 @@ TEST(Store, MigratesAVersion1Database) {
   }
   {  // What version 1 looked like: no runs, no analysis cache, no code version or seed.
     sqlite::Database db(path, SQLITE_OPEN_READWRITE);
-    db.exec(
-        "DROP TABLE job_runs; DROP TABLE analysis_cache; ALTER TABLE jobs DROP COLUMN "
-        "code_version; "
-        "ALTER TABLE jobs DROP COLUMN seed; PRAGMA user_version = 1;");
+    db.exec(kWithoutSceneFacts +
+            "DROP TABLE job_runs; DROP TABLE analysis_cache; ALTER TABLE jobs DROP COLUMN "
+            "code_version; "
+            "ALTER TABLE jobs DROP COLUMN seed; PRAGMA user_version = 1;");
   }
   Store store(path);
   EXPECT_EQ(store.job(id)->request_id, "kept");
@@ -95,9 +112,9 @@ TEST(Store, MigratesAVersion2DatabaseGivingEachJobItsSeed) {
   }
   {  // What version 2 looked like: no runs, jobs without code_version and seed.
     sqlite::Database db(path, SQLITE_OPEN_READWRITE);
-    db.exec(
-        "DROP TABLE job_runs; ALTER TABLE jobs DROP COLUMN code_version; ALTER TABLE jobs DROP "
-        "COLUMN seed; PRAGMA user_version = 2;");
+    db.exec(kWithoutSceneFacts +
+            "DROP TABLE job_runs; ALTER TABLE jobs DROP COLUMN code_version; ALTER TABLE jobs DROP "
+            "COLUMN seed; PRAGMA user_version = 2;");
   }
   Store store(path);
   EXPECT_EQ(store.job(seeded)->seed, 18446744073709551615ull);
@@ -125,6 +142,7 @@ TEST(Store, AVersion4DatabaseGetsTheMessageCache) {
   {  // What version 4 looked like: analysis documents as JSON text.
     sqlite::Database db(path, SQLITE_OPEN_READWRITE);
     db.exec(
+        kWithoutSceneFacts +
         "DROP TABLE analysis_cache; CREATE TABLE analysis_cache (key TEXT PRIMARY KEY, json TEXT "
         "NOT NULL, created_ms INTEGER NOT NULL); INSERT INTO analysis_cache VALUES ('k', '{}', "
         "1); PRAGMA user_version = 4;");
@@ -134,6 +152,63 @@ TEST(Store, AVersion4DatabaseGetsTheMessageCache) {
   const std::string bytes("\x0a\x00\x01\xff", 4);
   store.cache_analysis("k", bytes);
   EXPECT_EQ(store.cached_analysis("k"), bytes);
+}
+
+std::string scene_file(const std::string& name) {
+  std::ifstream in(std::string(EDWARDS_SOURCE_DIR "/scenes/small/") + name);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(Store, AJobKeepsTheFactsOfItsScene) {
+  TempDir dir;
+  Store store(dir.file("s.sqlite"));
+  NewJob job = new_job();
+  job.facts = {"rotating_g", 0.016384, 1184};
+  const JobRecord stored = store.insert_job(job).first;
+  ASSERT_TRUE(stored.facts);
+  EXPECT_EQ(stored.facts->protocol, "rotating_g");
+  EXPECT_EQ(stored.facts->test_area, 0.016384);
+  EXPECT_EQ(stored.facts->grains, 1184);
+}
+
+// Version 6 stores each job's SceneFacts; the migration takes them from scene_json, by the
+// same scene_facts as submit, and leaves them unknown for a scene this parser refuses.
+TEST(Store, AVersion5DatabaseGetsEachJobsSceneFacts) {
+  TempDir dir;
+  const std::string path = dir.file("s.sqlite");
+  std::int64_t negative = 0, rotating = 0, unreadable = 0;
+  {
+    Store store(path);
+    NewJob job = new_job();
+    job.scene_json = scene_file("negative-g.json");
+    negative = store.insert_job(job).first.id;
+    job.scene_json = scene_file("rotating-g.json");
+    rotating = store.insert_job(job).first.id;
+    job.scene_json = R"({"name": "older", "grains": "many"})";
+    unreadable = store.insert_job(job).first.id;
+  }
+  {  // What version 5 looked like: no scene facts.
+    sqlite::Database db(path, SQLITE_OPEN_READWRITE);
+    db.exec(kWithoutSceneFacts + "PRAGMA user_version = 5;");
+  }
+  Store store(path);
+  for (const auto& [id, file] :
+       {std::pair{negative, "negative-g.json"}, std::pair{rotating, "rotating-g.json"}}) {
+    const SceneFacts want = scene_facts(parse_scene(nlohmann::json::parse(scene_file(file))));
+    const std::optional<JobRecord> job = store.job(id);
+    ASSERT_TRUE(job && job->facts) << file;
+    EXPECT_EQ(job->facts->protocol, want.protocol);
+    EXPECT_EQ(job->facts->test_area, want.test_area);
+    EXPECT_EQ(job->facts->grains, want.grains);
+  }
+  EXPECT_EQ(store.job(negative)->facts->protocol, "negative_g");
+  EXPECT_EQ(store.job(rotating)->facts->protocol, "rotating_g");
+  EXPECT_GT(store.job(negative)->facts->grains, 0);
+  EXPECT_FALSE(store.job(unreadable)->facts);
+  sqlite::Database db(path, SQLITE_OPEN_READONLY);
+  sqlite::Statement v = db.prepare("PRAGMA user_version");
+  ASSERT_TRUE(v.step());
+  EXPECT_EQ(v.column_int64(0), Store::kSchemaVersion);
 }
 
 TEST(Store, RefusesAForeignOrNewerDatabase) {
@@ -239,7 +314,7 @@ TEST(Store, RunningJobsAreRequeuedAndStatesFilter) {
 TEST(StoreRuns, RecordWhichCodeVersionMeasuredWhichTaps) {
   TempDir dir;
   Store store(dir.file("s.sqlite"));
-  const std::int64_t id = store.insert_job(NewJob{"s", "{}", "", 0, {}, 10, "v1", 1}).first.id;
+  const std::int64_t id = store.insert_job(NewJob{"s", "{}", "", 0, {}, 10, "v1", 1, {}}).first.id;
   store.start_run(id, 1, "v1");
   store.mark_running(id);
   store.mark_queued(id);  // stopped: the run's end is recorded
@@ -260,7 +335,8 @@ TEST(StoreRuns, RecordWhichCodeVersionMeasuredWhichTaps) {
 
   // A queued job cancelled, or one left RUNNING by a killed server, has no current run: its
   // last run's end stays unrecorded rather than wrong.
-  const std::int64_t other = store.insert_job(NewJob{"s", "{}", "", 0, {}, 10, "v1", 1}).first.id;
+  const std::int64_t other =
+      store.insert_job(NewJob{"s", "{}", "", 0, {}, 10, "v1", 1, {}}).first.id;
   store.start_run(other, 1, "v1");
   store.mark_running(other);
   store.requeue_running();
@@ -274,11 +350,11 @@ TEST(StoreRuns, AVersion3DatabaseGetsTheRunsTable) {
   std::int64_t id = 0;
   {
     Store store(path);
-    id = store.insert_job(NewJob{"s", "{}", "kept", 0, {}, 10, "v1", 1}).first.id;
+    id = store.insert_job(NewJob{"s", "{}", "kept", 0, {}, 10, "v1", 1, {}}).first.id;
   }
   {
     sqlite::Database db(path, SQLITE_OPEN_READWRITE);
-    db.exec("DROP TABLE job_runs; PRAGMA user_version = 3;");
+    db.exec(kWithoutSceneFacts + "DROP TABLE job_runs; PRAGMA user_version = 3;");
   }
   Store store(path);
   EXPECT_EQ(store.job(id)->request_id, "kept");
