@@ -449,13 +449,11 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
   }
 
   // Cached by its inputs: the series as read (a job's first n taps never change, resumed or
-  // not) and every option. every_series keeps out documents cached before it existed, which
-  // may hold series errors.
-  nlohmann::json key = {{"reference", options.reference},   {"discard", options.discard},
-                        {"method", request->method()},      {"curves", options.curves},
-                        {"bootstrap", options.bootstrap},   {"seed", options.seed},
-                        {"test_area", *options.test_area},  {"every_series", true},
-                        {"series", nlohmann::json::array()}};
+  // not) and every option.
+  nlohmann::json key = {{"reference", options.reference},  {"discard", options.discard},
+                        {"method", request->method()},     {"curves", options.curves},
+                        {"bootstrap", options.bootstrap},  {"seed", options.seed},
+                        {"test_area", *options.test_area}, {"series", nlohmann::json::array()}};
   for (const analysis::SeriesInput& in : inputs) {
     key["series"].push_back({in.name, in.phi.size(), *in.protocol});
   }
