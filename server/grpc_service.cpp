@@ -200,9 +200,10 @@ std::string request_field(const std::string& option) {
   return "";
 }
 
-// The stored taps of every job named, and V_g's test square from the reference's scene:
-// NOT_FOUND for an unknown job; INVALID_ARGUMENT for a reference not among them (a job named
-// twice is the analysis's to refuse).
+// The stored taps of every job named, with their stored scene facts (the protocol label; A_t
+// for V_g from the reference): NOT_FOUND for an unknown job; INVALID_ARGUMENT for a reference
+// not among them (a job named twice is the analysis's to refuse); FAILED_PRECONDITION for a job
+// without facts.
 Status analysis_inputs(grpc::ServerContext* context, const Store& store,
                        const v1::GetAnalysisRequest& request, analysis::AnalyzeOptions& options,
                        std::vector<analysis::SeriesInput>& inputs) {
