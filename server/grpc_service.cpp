@@ -6,7 +6,6 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -16,6 +15,7 @@
 #include "engine/version.h"
 #include "proto/metadata_text.h"
 #include "proto/tap_convert.h"
+#include "server/analysis_proto.h"
 #include "server/log.h"
 #include "server/status_text.h"
 
@@ -157,42 +157,6 @@ Status parse_page_token(grpc::ServerContext* context, const std::string& token,
   return Status::OK;
 }
 
-// The structured fields of an Analysis from its JSON document (null numbers stay unset).
-void fill_analysis(const nlohmann::json& j, v1::Analysis* out) {
-  auto number = [](const nlohmann::json& o, const char* key) -> std::optional<double> {
-    if (!o.is_object() || !o.contains(key) || !o[key].is_number()) return std::nullopt;
-    return o[key].get<double>();
-  };
-  if (j.contains("reference") && j["reference"].is_string()) {
-    out->set_reference(j["reference"].get<std::string>());
-  }
-  if (const auto v = number(j, "grain_area")) out->set_grain_area(*v);
-  if (j.contains("series") && j["series"].is_array()) {
-    for (const nlohmann::json& s : j["series"]) {
-      v1::SeriesAnalysis* series = out->add_series();
-      series->set_name(s.value("name", ""));
-      if (const auto v = number(s, "n")) series->set_n(static_cast<std::int32_t>(*v));
-      if (const auto v = number(s, "phi_mean")) series->set_phi_mean(*v);
-      if (const auto v = number(s, "phi_std")) series->set_phi_std(*v);
-      if (const auto v = number(s, "beta_rel")) series->set_beta_rel(*v);
-      if (const auto v = number(s, "beta_rel_stderr")) series->set_beta_rel_stderr(*v);
-      if (s.contains("error") && s["error"].is_string()) {
-        series->set_error(s["error"].get<std::string>());
-      }
-    }
-  }
-  const nlohmann::json& fit = j.contains("ideal_quadron") ? j["ideal_quadron"] : nlohmann::json();
-  const auto nz = number(fit, "nz_over_vg");
-  const auto beta0 = number(fit, "beta0");
-  if (nz && beta0) {
-    v1::IdealQuadronFit* f = out->mutable_ideal_quadron();
-    f->set_nz_over_vg(*nz);
-    f->set_nz_over_vg_stderr(number(fit, "nz_over_vg_stderr").value_or(0.0));
-    f->set_beta0(*beta0);
-    f->set_beta0_stderr(number(fit, "beta0_stderr").value_or(0.0));
-  }
-}
-
 // The options of a GetAnalysis request, which do not depend on the stored data: INVALID_ARGUMENT
 // naming the field otherwise. The analysis must use every job (every_series).
 Status analysis_options(grpc::ServerContext* context, const v1::GetAnalysisRequest& request,
@@ -227,33 +191,41 @@ Status analysis_options(grpc::ServerContext* context, const v1::GetAnalysisReque
   return Status::OK;
 }
 
-// The stored taps of every job named, and V_g's test square from the reference's scene:
-// NOT_FOUND for an unknown job; INVALID_ARGUMENT for one named twice or a reference not among
-// them.
+// The request's field behind an option of the analysis (AnalysisOptionError::field): the
+// series are the jobs, and V_g comes from the reference's test square. Empty for the options
+// the server sets itself.
+std::string request_field(const std::string& option) {
+  if (option == "series") return "jobs";
+  if (option == "reference" || option == "test_area") return "reference";
+  return "";
+}
+
+// The stored taps of every job named, with their stored scene facts (the protocol label; A_t
+// for V_g from the reference): NOT_FOUND for an unknown job; INVALID_ARGUMENT for a reference
+// not among them (a job named twice is the analysis's to refuse); FAILED_PRECONDITION for a job
+// without facts.
 Status analysis_inputs(grpc::ServerContext* context, const Store& store,
                        const v1::GetAnalysisRequest& request, analysis::AnalyzeOptions& options,
                        std::vector<analysis::SeriesInput>& inputs) {
-  std::set<std::string> names;
   for (const std::string& name : request.jobs()) {
     JobRecord job;
     if (Status s = find_job(context, store, "jobs", name, job); !s.ok()) return s;
     analysis::SeriesInput in;
     in.name = in.source = job_name(job.id);
-    if (!names.insert(in.name).second) {
-      return invalid_argument(context, "jobs", in.name + " is given twice");
-    }
     for (const TapRecord& t : store.taps(job.id, 0, 0)) {
       in.phi.push_back(t.phi);
       if (!t.at_rest) ++in.not_at_rest;
     }
-    const Scene scene = parse_scene(nlohmann::json::parse(job.scene_json));
-    // Labelled by protocol, so the analysis fits each protocol on its own and compares them.
-    in.protocol = std::string(protocol_kind_name(scene.protocol.kind));
-    if (in.name == options.reference) {
-      // V_g = A_t x mean phi of the reference: A_t from the reference's test square.
-      const TestVolume square = test_volume_of(scene);
-      options.test_area = square.size * square.size;
+    if (!job.facts) {
+      return {StatusCode::FAILED_PRECONDITION,
+              in.name +
+                  " was stored with a scene this edwardsd cannot read, so its protocol and "
+                  "test square are unknown"};
     }
+    // Labelled by protocol, so the analysis fits each protocol on its own and compares them.
+    in.protocol = job.facts->protocol;
+    // V_g = A_t x mean phi of the reference: A_t from the reference's test square.
+    if (in.name == options.reference) options.test_area = job.facts->test_area;
     inputs.push_back(std::move(in));
   }
   if (!options.test_area) return invalid_argument(context, "reference", "not one of the jobs");
@@ -296,38 +268,34 @@ Status JobsService::SubmitJob(grpc::ServerContext* context, const v1::SubmitJobR
   } catch (const nlohmann::json::exception& e) {
     return invalid_argument(context, "scene_json", std::string("not JSON: ") + e.what());
   }
-  std::int32_t taps = 0;
-  std::string scene_name;
-  std::uint64_t seed = 1;
+  NewJob job;
+  job.scene_json = request->scene_json();
+  job.request_id = request->request_id();
+  job.priority = request->priority();
+  job.labels = {request->labels().begin(), request->labels().end()};
+  job.code_version = version_string();
   try {
     const Scene scene = parse_scene(source);
     if (scene.protocol.kind == ProtocolKind::kNone) {
       return invalid_argument(context, "protocol.kind",
                               "the server runs tapping scenes (negative_g or rotating_g)");
     }
-    const int grains = total_grain_count(scene);
-    if (grains > c_.limits.max_grains) {
-      return {StatusCode::RESOURCE_EXHAUSTED,
-              "grains: " + std::to_string(grains) + " grains, more than the server's limit of " +
-                  std::to_string(c_.limits.max_grains) + " (--max-grains)"};
+    // Read here once and stored with the job: nothing later parses the scene for them.
+    job.facts = scene_facts(scene);
+    if (job.facts.grains > c_.limits.max_grains) {
+      return {StatusCode::RESOURCE_EXHAUSTED, "grains: " + std::to_string(job.facts.grains) +
+                                                  " grains, more than the server's limit of " +
+                                                  std::to_string(c_.limits.max_grains) +
+                                                  " (--max-grains)"};
     }
     check_scene(scene);  // what building the world would refuse; a worker builds it, once
-    taps = scene.protocol.taps;
-    scene_name = scene.name;
-    seed = scene.seed;
+    job.taps_total = scene.protocol.taps;
+    job.name = scene.name;
+    job.seed = scene.seed;
   } catch (const SceneError& e) {
     add_field(context, e.field());
     return {StatusCode::INVALID_ARGUMENT, status_text(e.what())};
   }
-
-  NewJob job{scene_name,
-             request->scene_json(),
-             request->request_id(),
-             request->priority(),
-             {request->labels().begin(), request->labels().end()},
-             taps,
-             version_string(),
-             seed};
   std::lock_guard lock(submit_mutex_);
   if (c_.queue.full()) {
     return {StatusCode::RESOURCE_EXHAUSTED,
@@ -336,8 +304,9 @@ Status JobsService::SubmitJob(grpc::ServerContext* context, const v1::SubmitJobR
   auto [record, inserted] = c_.store.insert_job(job);
   if (inserted) {
     c_.queue.push(record.id, record.priority);
-    log_line("job " + std::to_string(record.id) + ": queued (scene " + scene_name + ", " +
-             std::to_string(taps) + " taps, priority " + std::to_string(record.priority) + ")");
+    log_line("job " + std::to_string(record.id) + ": queued (scene " + job.name + ", " +
+             std::to_string(job.taps_total) + " taps, priority " + std::to_string(record.priority) +
+             ")");
   }
   to_proto(record, response);
   return Status::OK;
@@ -481,31 +450,36 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
   }
 
   // Cached by its inputs: the series as read (a job's first n taps never change, resumed or
-  // not) and every option. every_series keeps out documents cached before it existed, which
-  // may hold series errors.
-  nlohmann::json key = {{"reference", options.reference},   {"discard", options.discard},
-                        {"method", request->method()},      {"curves", options.curves},
-                        {"bootstrap", options.bootstrap},   {"seed", options.seed},
-                        {"test_area", *options.test_area},  {"every_series", true},
-                        {"series", nlohmann::json::array()}};
+  // not) and every option.
+  nlohmann::json key = {{"reference", options.reference},  {"discard", options.discard},
+                        {"method", request->method()},     {"curves", options.curves},
+                        {"bootstrap", options.bootstrap},  {"seed", options.seed},
+                        {"test_area", *options.test_area}, {"series", nlohmann::json::array()}};
   for (const analysis::SeriesInput& in : inputs) {
     key["series"].push_back({in.name, in.phi.size(), *in.protocol});
   }
   const std::string key_text = key.dump();
-  if (std::optional<std::string> cached = c_.store.cached_analysis(key_text)) {
-    response->set_json(std::move(*cached));
-  } else {
-    try {
-      response->set_json(analysis::analyze(inputs, options).json.dump());
-    } catch (const analysis::SeriesNotAnalysable& e) {
-      // Not ready (too few taps yet) or not comparable (no overlap): the request was fine.
-      return {StatusCode::FAILED_PRECONDITION, status_text(e.what())};
-    } catch (const std::invalid_argument& e) {
-      return invalid_argument(context, "", e.what());
-    }
-    c_.store.cache_analysis(key_text, response->json());
+  if (std::optional<std::string> cached = c_.store.cached_analysis(key_text);
+      cached && response->ParseFromString(*cached)) {
+    return Status::OK;
   }
-  fill_analysis(nlohmann::json::parse(response->json()), response);
+  response->Clear();
+  try {
+    const analysis::AnalysisResult result = analysis::analyze(inputs, options);
+    // Only a reference whose taps are not volume fractions gets this far unanalysed.
+    if (result.error) return {StatusCode::FAILED_PRECONDITION, status_text(*result.error)};
+    to_proto(result, response);
+  } catch (const analysis::SeriesNotAnalysable& e) {
+    // Not ready (too few taps yet) or not comparable (no overlap): the request was fine.
+    return {StatusCode::FAILED_PRECONDITION, status_text(e.what())};
+  } catch (const analysis::AnalysisOptionError& e) {
+    const std::string field = request_field(e.field());
+    if (field.empty()) {
+      return {StatusCode::INTERNAL, status_text("analysis option " + e.field() + ": " + e.what())};
+    }
+    return invalid_argument(context, field, e.what());
+  }
+  c_.store.cache_analysis(key_text, response->SerializeAsString());
   return Status::OK;
 }
 

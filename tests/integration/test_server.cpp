@@ -513,6 +513,7 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
     v1::Analysis again;
     ASSERT_TRUE(results->GetAnalysis(&again_context, request, &again).ok());
     EXPECT_EQ(again.json(), analysis.json());
+    EXPECT_EQ(again.SerializeAsString(), analysis.SerializeAsString());  // fields too
     sqlite::Database db(dir_.file("server.sqlite"), SQLITE_OPEN_READONLY);
     sqlite::Statement count = db.prepare("SELECT count(*) FROM analysis_cache");
     ASSERT_TRUE(count.step());
@@ -558,8 +559,16 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   EXPECT_EQ(analysis.series(1).phi_mean(), served["series"][1]["phi_mean"].get<double>());
   ASSERT_TRUE(analysis.series(1).has_beta_rel());
   EXPECT_EQ(analysis.series(1).beta_rel(), served["series"][1]["beta_rel"].get<double>());
+  EXPECT_EQ(analysis.series(1).phi_std(), served["series"][1]["phi_std"].get<double>());
+  EXPECT_EQ(analysis.series(1).beta_rel_stderr(),
+            served["series"][1]["beta_rel_stderr"].get<double>());
   EXPECT_EQ(analysis.series(0).beta_rel(), 0.0);  // the reference
   EXPECT_EQ(analysis.grain_area(), served["grain_area"].get<double>());
+  ASSERT_EQ(analysis.has_ideal_quadron(), served["ideal_quadron"].is_object());
+  if (analysis.has_ideal_quadron()) {
+    EXPECT_EQ(analysis.ideal_quadron().nz_over_vg(),
+              served["ideal_quadron"]["nz_over_vg"].get<double>());
+  }
 
   grpc::ClientContext bad_context;
   v1::GetAnalysisRequest bad;
@@ -577,8 +586,7 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
   const grpc::Status refused = results->GetAnalysis(&twice_context, twice, &analysis);
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(trailing_field(twice_context), "jobs");
-  EXPECT_NE(refused.error_message().find("jobs/" + a.id()), std::string::npos)
-      << refused.error_message();
+  EXPECT_EQ(refused.error_message(), "jobs: the name 'jobs/" + a.id() + "' is given twice");
 
   // Series that do not overlap: the request is fine, the data do not allow it.
   grpc::ClientContext apart_context;
@@ -593,6 +601,136 @@ TEST_F(ServerTest, AnalysisOfStoredTapsEqualsEdwardsAnalyze) {
       << no_overlap.error_message();
   EXPECT_NE(no_overlap.error_message().find("does not overlap"), std::string::npos)
       << no_overlap.error_message();
+}
+
+// A job whose test square is empty (above the pile) measures phi = 0 at every tap. GetAnalysis
+// treats its series as `edwards analyze` does: reported with the tap that is not a volume
+// fraction, the other jobs analysed; as the reference, the request cannot be answered.
+TEST_F(ServerTest, AnalysisReportsASeriesWithPhiZeroAndAnalysesTheOthers) {
+  const auto server = start({"--workers", "2"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  constexpr int kAnalysisTaps = 60;
+  const nlohmann::json pile = nlohmann::json::parse(test_support::small_scene(kAnalysisTaps, 100));
+  nlohmann::json above = pile;
+  above["measure"]["test_volume"]["y"] = 0.3;  // the pile is about 0.06 high
+  const v1::Job a = submit_ok(*jobs, pile.dump());
+  const v1::Job empty = submit_ok(*jobs, above.dump());
+  for (const auto& j : {a, empty}) {
+    ASSERT_EQ(test_support::watch_to_end(*jobs, j.name()).messages.back().state(),
+              v1::Job::SUCCEEDED);
+  }
+  ASSERT_EQ(test_support::stored_phi(channel, empty.name()).front(), 0.0);
+
+  const auto results = v1::Results::NewStub(channel);
+  auto analyse = [&](const std::string& reference, v1::Analysis& analysis) {
+    grpc::ClientContext context;
+    v1::GetAnalysisRequest request;
+    request.add_jobs(a.name());
+    request.add_jobs(empty.name());
+    request.set_reference(reference);
+    request.set_bootstrap(20);
+    return results->GetAnalysis(&context, request, &analysis);
+  };
+  v1::Analysis analysis;
+  const grpc::Status status = analyse(a.name(), analysis);
+  ASSERT_TRUE(status.ok()) << status.error_code() << " " << status.error_message();
+  ASSERT_EQ(analysis.series_size(), 2);
+  EXPECT_TRUE(analysis.series(0).error().empty()) << analysis.series(0).error();
+  EXPECT_TRUE(analysis.series(0).has_phi_mean());
+  EXPECT_EQ(analysis.series(0).beta_rel(), 0.0);
+  const std::string& why = analysis.series(1).error();
+  EXPECT_NE(why.find(empty.name()), std::string::npos) << why;
+  EXPECT_NE(why.find("tap 1: 0 is not positive"), std::string::npos) << why;
+  EXPECT_FALSE(analysis.series(1).has_phi_mean());
+  EXPECT_FALSE(analysis.series(1).has_beta_rel());
+  const nlohmann::json served = nlohmann::json::parse(analysis.json());
+  EXPECT_EQ(served["series"][1]["error"], why);
+  EXPECT_FALSE(served.contains("error"));
+
+  // The same series as files: `edwards analyze` reports the zero and analyses the pile.
+  std::string series_args;
+  for (const auto& j : {a, empty}) {
+    grpc::ClientContext c;
+    v1::ListTapsRequest r;
+    r.set_parent(j.name());
+    v1::ListTapsResponse taps;
+    ASSERT_TRUE(results->ListTaps(&c, r, &taps).ok());
+    const std::string csv = dir_.file("job" + j.id() + ".csv");
+    TapCsvWriter writer(csv, false);
+    for (const v1::Tap& t : taps.taps()) writer.on_tap(convert::to_record(t));
+    writer.close();
+    series_args += " --series " + j.name() + "=" + csv;
+  }
+  const std::string out = dir_.file("analyze.json");
+  const std::string command = std::string(EDWARDS_BIN_DIR "/edwards analyze") + series_args +
+                              " --reference " + a.name() + " --test-area 0.0025 --bootstrap 20" +
+                              " --json > " + out + " 2>/dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const nlohmann::json local = nlohmann::json::parse(std::ifstream(out));
+  EXPECT_NE(local["series"][1]["error"].get<std::string>().find("0 is not positive"),
+            std::string::npos);
+  EXPECT_EQ(local["series"][0]["phi_mean"], served["series"][0]["phi_mean"]);
+
+  // With the empty square as the reference nothing can be compared: the data's fault.
+  grpc::ClientContext context;
+  const grpc::Status refused = analyse(empty.name(), analysis);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(refused.error_message().find("tap 1: 0 is not positive"), std::string::npos)
+      << refused.error_message();
+}
+
+// A database of the schema before scene facts: the migration fills them, and GetAnalysis reads
+// them (protocol label, V_g from the reference's test square) without the scene; a job whose
+// scene this edwardsd cannot parse is FAILED_PRECONDITION, named.
+TEST_F(ServerTest, AnalysisOfJobsMigratedFromVersion5UsesTheirStoredSceneFacts) {
+  const std::string path = dir_.file("server.sqlite");
+  const nlohmann::json scene = nlohmann::json::parse(test_support::small_scene(60, 100));
+  std::int64_t ok = 0, unreadable = 0;
+  {
+    server::Store store(path);
+    server::ImportedJob job;
+    job.job = server::NewJob{"server-test", scene.dump(), "", 0, {}, 60, "old", 1, {}};
+    std::mt19937 random(7);
+    std::normal_distribution<double> phi(0.82, 0.003);
+    for (std::int32_t t = 1; t <= 60; ++t) {
+      TapRecord r;
+      r.tap = t;
+      r.phi = phi(random);
+      r.at_rest = true;
+      job.taps.push_back(r);
+    }
+    ok = store.import_job(job).first.id;
+    job.job.scene_json = R"({"name": "older"})";
+    job.job.request_id = "older";
+    unreadable = store.import_job(job).first.id;
+    sqlite::Database db(path, SQLITE_OPEN_READWRITE);
+    db.exec(
+        "ALTER TABLE jobs DROP COLUMN protocol; ALTER TABLE jobs DROP COLUMN test_area; ALTER "
+        "TABLE jobs DROP COLUMN grains; PRAGMA user_version = 5;");
+  }
+  const auto server = start({"--workers", "1"});
+  const auto results = v1::Results::NewStub(server->channel());
+  auto analyse = [&](std::int64_t id, v1::Analysis& analysis) {
+    grpc::ClientContext context;
+    v1::GetAnalysisRequest request;
+    request.add_jobs(std::to_string(id));
+    request.set_reference(std::to_string(id));
+    request.set_bootstrap(10);
+    return results->GetAnalysis(&context, request, &analysis);
+  };
+  v1::Analysis analysis;
+  const grpc::Status status = analyse(ok, analysis);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  const nlohmann::json served = nlohmann::json::parse(analysis.json());
+  EXPECT_EQ(served["test_area"], 0.05 * 0.05);  // small_scene's test square
+  EXPECT_EQ(served["series"][0]["protocol"], "negative_g");
+  const grpc::Status refused = analyse(unreadable, analysis);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(refused.error_message(),
+            "jobs/" + std::to_string(unreadable) +
+                " was stored with a scene this edwardsd cannot read, so its protocol and test "
+                "square are unknown");
 }
 
 // GetAnalysis refusals say whose fault they are: the request's (INVALID_ARGUMENT naming the
@@ -680,8 +818,15 @@ TEST(WorkerTest, AJobWithTapsButNoUsableCheckpointFailsInsteadOfStartingOver) {
   {
     server::Store store(db);
     id = store
-             .insert_job(server::NewJob{
-                 "server-test", test_support::small_scene(kTaps, 3), "", 0, {}, kTaps, "old", 11})
+             .insert_job(server::NewJob{"server-test",
+                                        test_support::small_scene(kTaps, 3),
+                                        "",
+                                        0,
+                                        {},
+                                        kTaps,
+                                        "old",
+                                        11,
+                                        {}})
              .first.id;
     TapRecord t;
     t.tap = 1;
