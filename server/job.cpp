@@ -3,9 +3,6 @@
 #include <array>
 #include <cstddef>
 
-#include "engine/experiment/build_world.h"
-#include "engine/experiment/scene.h"
-
 namespace edwards::server {
 namespace {
 
@@ -43,15 +40,6 @@ std::optional<JobState> job_state_from_string(std::string_view name) {
     if (n == name) return s;
   }
   return std::nullopt;
-}
-
-SceneFacts scene_facts(const Scene& scene) {
-  SceneFacts f;
-  f.protocol = std::string(protocol_kind_name(scene.protocol.kind));
-  const TestVolume square = test_volume_of(scene);
-  f.test_area = square.size * square.size;
-  f.grains = total_grain_count(scene);
-  return f;
 }
 
 }  // namespace edwards::server

@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "engine/experiment/scene_facts.h"
+
 namespace edwards {
 struct Scene;
 }
@@ -37,15 +39,10 @@ struct JobSummary {
   double last_phi = 0.0;
 };
 
-// What the server needs of a job's scene besides running it, taken once when the job is stored
-// (submit, merge, import; schema version 6 filled them for older jobs), so that reading a job
-// never parses its scene again.
-struct SceneFacts {
-  std::string protocol;     // protocol_kind_name: "negative_g" or "rotating_g"
-  double test_area = 0.0;   // A_t in m²: the test square's (test_volume_of), for V_g
-  std::int32_t grains = 0;  // total_grain_count
-};
-SceneFacts scene_facts(const Scene& scene);
+// The job's scene facts (engine/experiment/scene_facts.h), stored with it at submit, merge and
+// import (schema version 6 filled them for older jobs).
+using edwards::scene_facts;
+using edwards::SceneFacts;
 
 // One row of the jobs table with its summary. Times in milliseconds since the Unix epoch,
 // 0 when not reached.
