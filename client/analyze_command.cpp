@@ -30,6 +30,8 @@ struct AnalyzeArgs {
   std::string kernel = "gaussian";
   std::string method = "kde";
   std::size_t discard = 0;
+  bool discard_transient = false;  // --discard auto
+  std::string discard_text;
   bool curves = false;
   bool json = false;
   std::size_t bootstrap = 200;
@@ -103,6 +105,7 @@ int run_on_server(const AnalyzeArgs& a) {
   for (const std::string& j : a.jobs) request.add_jobs(name(j));
   request.set_reference(name(a.reference));
   request.set_discard(static_cast<std::int32_t>(a.discard));
+  request.set_discard_transient(a.discard_transient);
   request.set_method(a.method);
   request.set_curves(a.curves);
   request.set_bootstrap(static_cast<std::int32_t>(a.bootstrap));
@@ -148,6 +151,7 @@ int run(const AnalyzeArgs& a, bool has_grain_area, bool has_test_area) {
   }
   o.method = *method;
   o.discard = a.discard;
+  o.discard_transient = a.discard_transient;
   o.curves = a.curves;
   o.bootstrap = a.bootstrap;
   o.seed = a.seed;
@@ -231,7 +235,24 @@ void add_analyze_command(CLI::App& app) {
                   "kde (overlapping histograms), logistic (one joint fit of all series) or "
                   "logistic-pairwise (one fit per series against the reference)")
       ->capture_default_str();
-  cmd->add_option("--discard", args->discard, "drop each series' first N taps");
+  cmd->add_option("--discard", args->discard_text,
+                  "drop each series' first N taps, or 'auto': each its own transient (MSER-5)")
+      ->check([args](const std::string& text) -> std::string {
+        if (text == "auto") {
+          args->discard_transient = true;
+          return "";
+        }
+        std::size_t used = 0;
+        try {
+          args->discard = std::stoul(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || text[0] == '-') {
+          return "'" + text + "' is neither a number of taps nor 'auto'";
+        }
+        return "";
+      });
   cmd->add_flag("--curves", args->curves, "add densities and Q curves to the output");
   cmd->add_flag("--json", args->json, "print the JSON document (otherwise a short table)");
   cmd->add_option("--protocol", args->protocols,

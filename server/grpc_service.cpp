@@ -174,6 +174,10 @@ Status analysis_options(grpc::ServerContext* context, const v1::GetAnalysisReque
   options.reference = job_name(*reference_id);
   if (request.discard() < 0) return invalid_argument(context, "discard", "negative");
   options.discard = static_cast<std::size_t>(request.discard());
+  if (request.discard_transient() && request.discard() != 0) {
+    return invalid_argument(context, "discard", "give either taps to discard or discard_transient");
+  }
+  options.discard_transient = request.discard_transient();
   if (!request.method().empty()) {
     const auto method = analysis::parse_method(request.method());
     if (!method) return invalid_argument(context, "method", "kde or logistic");
@@ -451,10 +455,15 @@ Status ResultsService::GetAnalysis(grpc::ServerContext* context,
 
   // Cached by its inputs: the series as read (a job's first n taps never change, resumed or
   // not) and every option.
-  nlohmann::json key = {{"reference", options.reference},  {"discard", options.discard},
-                        {"method", request->method()},     {"curves", options.curves},
-                        {"bootstrap", options.bootstrap},  {"seed", options.seed},
-                        {"test_area", *options.test_area}, {"series", nlohmann::json::array()}};
+  nlohmann::json key = {{"reference", options.reference},
+                        {"discard", options.discard},
+                        {"discard_transient", options.discard_transient},
+                        {"method", request->method()},
+                        {"curves", options.curves},
+                        {"bootstrap", options.bootstrap},
+                        {"seed", options.seed},
+                        {"test_area", *options.test_area},
+                        {"series", nlohmann::json::array()}};
   for (const analysis::SeriesInput& in : inputs) {
     key["series"].push_back({in.name, in.phi.size(), *in.protocol});
   }

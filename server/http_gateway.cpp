@@ -476,10 +476,14 @@ void HttpGateway::add_routes() {
     request.set_reference(req.get_param_value("reference"));
     std::int32_t discard = 0;
     std::int32_t bootstrap = 0;
-    if (!int_param(req, res, "discard", discard) || !int_param(req, res, "bootstrap", bootstrap)) {
+    // discard=auto: each series' own MSER-5 transient (GetAnalysisRequest.discard_transient).
+    const bool discard_auto = req.get_param_value("discard") == "auto";
+    if ((!discard_auto && !int_param(req, res, "discard", discard)) ||
+        !int_param(req, res, "bootstrap", bootstrap)) {
       return;
     }
     request.set_discard(discard);
+    request.set_discard_transient(discard_auto);
     request.set_bootstrap(bootstrap);
     request.set_method(req.get_param_value("method"));
     const std::string curves = req.get_param_value("curves");

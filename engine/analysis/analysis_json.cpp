@@ -212,7 +212,8 @@ json to_json(const AnalysisResult& r) {
   out["reference"] = o.reference;
   out["method"] = method_name(o.method);
   out["kernel"] = kernel_name(o.kernel);
-  out["discarded"] = o.discard;
+  out["discarded"] = o.discard_transient ? 0 : o.discard;  // with mser-5: each series' own
+  out["discard_rule"] = o.discard_transient ? "mser-5" : "fixed";
   out["bootstrap"] = {{"replicates", o.bootstrap},
                       {"seed", o.seed},
                       {"block_length_rule", "max(ceil(n^(1/3)), ceil(2 tau_int))"},

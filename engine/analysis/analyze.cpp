@@ -19,6 +19,7 @@
 #include "engine/analysis/reference_consistency.h"
 #include "engine/analysis/stats.h"
 #include "engine/analysis/tap_series.h"
+#include "engine/analysis/transient.h"
 
 namespace edwards::analysis {
 
@@ -228,7 +229,6 @@ AnalysisResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOpti
     s.out = &result.series[i];
     s.out->name = inputs[i].name;
     s.out->path = inputs[i].source;
-    s.out->discarded = options.discard;
     s.out->protocol = inputs[i].protocol;
     if (inputs[i].name == options.reference) ref_index = i;
     // A series that is not one of volume fractions is reported even with every_series: no
@@ -242,18 +242,20 @@ AnalysisResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOpti
       continue;
     }
     const std::size_t total = inputs[i].phi.size();
-    if (total < options.discard + kMinTaps) {
-      const std::size_t left = total > options.discard ? total - options.discard : 0;
+    const std::size_t discard =
+        options.discard_transient ? mser_transient(inputs[i].phi).discard : options.discard;
+    s.out->discarded = discard;
+    if (total < discard + kMinTaps) {
+      const std::size_t left = total > discard ? total - discard : 0;
       std::ostringstream msg;
       msg << "series '" << inputs[i].name << "' (" << inputs[i].source << "): " << total
-          << " taps, " << left << " after discarding " << options.discard << "; at least "
-          << kMinTaps << " are needed";
+          << " taps, " << left << " after discarding " << discard << "; at least " << kMinTaps
+          << " are needed";
       s.out->n = left;
       refuse_series(s, msg.str(), options);
       continue;
     }
-    s.phi.assign(inputs[i].phi.begin() + static_cast<std::ptrdiff_t>(options.discard),
-                 inputs[i].phi.end());
+    s.phi.assign(inputs[i].phi.begin() + static_cast<std::ptrdiff_t>(discard), inputs[i].phi.end());
     s.out->statistics = phi_statistics(s.phi, options);
     s.out->n = s.stats().n;
     if (!(s.stats().std > 0.0)) {

@@ -32,6 +32,9 @@ struct AnalyzeOptions {
   Kernel kernel = Kernel::kGaussian;
   Method method = Method::kKde;
   std::size_t discard = 0;
+  /// Instead of `discard`: each series drops its own transient, found by MSER-5 (transient.h);
+  /// each series' `discarded` says how many.
+  bool discard_transient = false;
   bool curves = false;
   std::size_t bootstrap = 200;
   std::uint64_t seed = 1;

@@ -97,4 +97,23 @@ grep -q "ideal quadron" "$TMP/text" || fail "text output has no quadron line"
   --reference ref --references b --grain-area 0.131 --bootstrap 20 > "$TMP/text2" 2>/dev/null \
   || fail "text output with --references"
 grep -q "^reference b: offset" "$TMP/text2" || fail "text output has no reference line"
+# --discard auto: each series its own MSER-5 transient. A copy of ref with a transient of
+# 30 sigma over its first ~40 taps drops at least 30 of them; the steady ref drops few.
+awk -F, 'NR == 1 { print; next } { t = NR - 1; printf "%s,%.17g,%s,%s,%s,%s\n", $1,
+  $2 - 30 * 0.0029 * exp(-t / 10), $3, $4, $5, $6 }' "$TMP/ref.csv" > "$TMP/transient.csv"
+"$BIN" analyze --series ref="$TMP/ref.csv" --series tr="$TMP/transient.csv" --reference ref \
+  --grain-area 0.131 --bootstrap 10 --discard auto --json > "$TMP/auto.json" 2>/dev/null ||
+  fail "--discard auto"
+python3 - "$TMP/auto.json" <<'PY' || fail "--discard auto: $(head -c 400 "$TMP/auto.json")"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["discard_rule"] == "mser-5", d["discard_rule"]
+by = {s["name"]: s for s in d["series"]}
+assert by["tr"]["discarded"] >= 30, by["tr"]["discarded"]
+assert by["ref"]["discarded"] <= 150, by["ref"]["discarded"]
+assert by["tr"]["n"] == 1500 - by["tr"]["discarded"]
+PY
+expect_fail --series ref="$TMP/ref.csv" --reference ref --grain-area 0.1 --discard some --json
+grep -q -- "--discard: 'some' is neither a number of taps nor 'auto'" "$TMP/e" ||
+  fail "bad --discard: $(cat "$TMP/e")"
 echo "ok"

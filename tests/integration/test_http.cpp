@@ -150,6 +150,9 @@ TEST_F(HttpTest, SubmitGetListTapsAndAnalysisAsJson) {
             std::string::npos)
       << not_ready->body;
   expect_error(c.Get((analysis + "&method=simplex").c_str()), 400, "INVALID_ARGUMENT", "method");
+  // discard=auto is accepted (the job is still not ready); a word that is not `auto` is not.
+  expect_error(c.Get((analysis + "&discard=auto").c_str()), 400, "FAILED_PRECONDITION", "");
+  expect_error(c.Get((analysis + "&discard=some").c_str()), 400, "INVALID_ARGUMENT", "discard");
   expect_error(c.Get(("/v1/analysis?jobs=" + id + "," + id + "&reference=" + id).c_str()), 400,
                "INVALID_ARGUMENT", "jobs");
 }

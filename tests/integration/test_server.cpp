@@ -763,6 +763,11 @@ TEST_F(ServerTest, AnalysisRefusalsTellTheRequestFromTheData) {
       << not_ready.error_message();
   const std::vector<std::pair<std::string, std::function<void(v1::GetAnalysisRequest&)>>> bad = {
       {"discard", [](v1::GetAnalysisRequest& r) { r.set_discard(-1); }},
+      {"discard",
+       [](v1::GetAnalysisRequest& r) {
+         r.set_discard(5);  // and the transient rule: one or the other
+         r.set_discard_transient(true);
+       }},
       {"method", [](v1::GetAnalysisRequest& r) { r.set_method("simplex"); }},
       {"bootstrap", [](v1::GetAnalysisRequest& r) { r.set_bootstrap(1001); }},
       {"reference", [](v1::GetAnalysisRequest& r) { r.set_reference("jobs/x"); }},

@@ -11,6 +11,7 @@
 #include "engine/analysis/analyze.h"
 #include "engine/analysis/quadron_ensemble.h"
 #include "engine/analysis/tap_series.h"
+#include "engine/analysis/transient.h"
 
 namespace edwards::analysis {
 namespace {
@@ -94,6 +95,31 @@ TEST_P(AnalysisAnalyzeKnownAnswer, RecoversBetaLnZAndQuadronParameters) {
 INSTANTIATE_TEST_SUITE_P(Methods, AnalysisAnalyzeKnownAnswer,
                          ::testing::Values(Method::kKde, Method::kLogistic));
 
+// --discard auto: each series drops its own transient by MSER-5, as mser_transient finds it, and
+// the document says so.
+TEST(AnalysisAnalyze, DiscardTransientDropsEachSeriesOwnMserTransient) {
+  std::vector<SeriesInput> in = ladder();
+  // A transient of 30 σ over the first ~40 taps of the second series only.
+  const double sigma = 0.003;
+  for (std::size_t t = 0; t < in[1].phi.size(); ++t) {
+    in[1].phi[t] -= 30.0 * sigma * std::exp(-static_cast<double>(t) / 10.0);
+  }
+  AnalyzeOptions o = options_for(Method::kKde);
+  o.discard_transient = true;
+  o.bootstrap = 10;
+  const AnalysisResult r = analyze(in, o);
+  const nlohmann::json j = to_json(r);
+  EXPECT_EQ(j["discard_rule"], "mser-5");
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const std::size_t expected = mser_transient(in[i].phi).discard;
+    EXPECT_EQ(r.series[i].discarded, expected) << in[i].name;
+    EXPECT_EQ(j["series"][i]["discarded"], expected);
+    EXPECT_EQ(r.series[i].n, in[i].phi.size() - expected);
+  }
+  EXPECT_GE(r.series[1].discarded, 30U) << "the transient is dropped";
+  EXPECT_EQ(to_json(analyze(in, options_for(Method::kKde)))["discard_rule"], "fixed");
+}
+
 TEST(AnalysisAnalyze, OutputHasTheInterfaceKeysAndNoNonFiniteNumbers) {
   AnalyzeOptions o = options_for(Method::kKde);
   o.curves = true;
@@ -173,10 +199,10 @@ TEST(AnalysisAnalyze, ToJsonHasTheDocumentsKeysOnARealAnalysis) {
   const AnalysisResult r = analyze(in, o);
   const nlohmann::json j = to_json(r);
   using Keys = std::set<std::string>;
-  EXPECT_EQ(keys(j),
-            (Keys{"bootstrap", "discarded", "grain_area", "grain_area_source", "ideal_quadron",
-                  "kernel", "method", "phi_rcp", "phi_rlp", "protocol_independence", "reference",
-                  "reference_consistency", "series", "test_area", "warnings"}));
+  EXPECT_EQ(keys(j), (Keys{"bootstrap", "discard_rule", "discarded", "grain_area",
+                           "grain_area_source", "ideal_quadron", "kernel", "method", "phi_rcp",
+                           "phi_rlp", "protocol_independence", "reference", "reference_consistency",
+                           "series", "test_area", "warnings"}));
   EXPECT_EQ(
       keys(j["ideal_quadron"]),
       (Keys{"beta0", "beta0_stderr", "chi2", "covariance_nz_beta0", "curve", "dof", "errors",
@@ -224,8 +250,8 @@ TEST(AnalysisAnalyze, ToJsonHasTheDocumentsKeysOnARealAnalysis) {
   ASSERT_TRUE(unusable.error);
   const nlohmann::json u = to_json(unusable);
   EXPECT_EQ(keys(u),
-            (Keys{"bootstrap", "discarded", "error", "grain_area", "ideal_quadron", "kernel",
-                  "method", "phi_rcp", "phi_rlp", "reference", "series", "warnings"}));
+            (Keys{"bootstrap", "discard_rule", "discarded", "error", "grain_area", "ideal_quadron",
+                  "kernel", "method", "phi_rcp", "phi_rlp", "reference", "series", "warnings"}));
   EXPECT_TRUE(u["grain_area"].is_null());
   EXPECT_EQ(keys(find(u, "b6500")),
             with(with(own, statistics), {"protocol", "density", "warnings"}));
