@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# scripts/paper_study.py report on committed job folders (copied): one row per point with the
+# MSER-5 transient, the halves and the cost; a point and its -dtX twin give a time-step check
+# whose p-values are edwards compare's.
+# Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
+set -euo pipefail
+BIN="$1"
+SRC="$2"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+P="$SRC/data/timestep-study/points"
+mkdir -p "$TMP/study/points"
+cp -r "$P/negative-g-a10-verlet-5e-05" "$TMP/study/points/a10"
+cp -r "$P/negative-g-a10-gear6-1e-05" "$TMP/study/points/a10-dt1e-05"
+cp -r "$P/rotating-g-f1p5-verlet-5e-05" "$TMP/study/points/f1p5"
+
+python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" > "$TMP/r.json" ||
+  fail "report failed"
+python3 - "$TMP/r.json" "$BIN/edwards" "$TMP/study/points" <<'PY' || fail "report: $(head -c 600 "$TMP/r.json")"
+import json, subprocess, sys
+d = json.load(open(sys.argv[1]))
+rows = {r["point"]: r for r in d["points"]}
+assert set(rows) == {"a10", "a10-dt1e-05", "f1p5"}, rows.keys()
+for r in rows.values():
+    assert r["taps"] == 210 and r["n"] == 210 - r["discarded"], r
+    assert 0.8 < r["phi_mean"] < 0.83 and r["phi_mean_ci95"][0] < r["phi_mean"] < r["phi_mean_ci95"][1]
+    assert abs(r["halves_mean_rel"]) < 0.01 and 0.8 < r["halves_std_ratio"] < 1.3, r
+    assert r["steps_per_tap"] > 0 and r["relaxation_max"] >= r["relaxation_mean"]
+assert rows["a10"]["protocol"] == "negative_g" and rows["a10"]["parameter"] == 10
+assert rows["f1p5"]["protocol"] == "rotating_g" and rows["f1p5"]["parameter"] == 1.5
+(c,) = d["time_step_checks"]
+assert c["point"] == "a10" and c["twin"] == "a10-dt1e-05", c
+p = sys.argv[3]
+out = json.loads(subprocess.run([sys.argv[2], "compare", f"{p}/a10/taps.csv",
+                                 f"{p}/a10-dt1e-05/taps.csv", "--discard", "auto", "--json"],
+                                check=True, capture_output=True, text=True).stdout)
+assert c["p_mean"] == out["mean"]["p_value"] and c["p_shape"] == out["shape"]["p_value"], (c, out)
+PY
+python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" --markdown |
+  grep -q "^| a10 | 210 |" || fail "markdown table"
+echo "paper_study_report: ok"
