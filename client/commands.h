@@ -9,7 +9,7 @@ namespace edwards::cli {
 // Each subcommand group registers itself on the top-level app.
 void add_run_command(CLI::App& app);
 void add_convergence_command(CLI::App& app);
-// submit, status, watch, list, cancel, taps: jobs on edwardsd.
+// submit, status, watch, list, cancel, extend, taps: jobs on edwardsd.
 void add_job_commands(CLI::App& app);
 // task, emit, merge: sweeps on a cluster scheduler (docs/cluster.md).
 void add_task_command(CLI::App& app);

@@ -260,6 +260,30 @@ void add_cancel(CLI::App& app) {
   });
 }
 
+void add_extend(CLI::App& app) {
+  struct Args {
+    std::string id;
+    std::int32_t taps = 0;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "extend", "more taps for a finished job: it continues to N taps in all from its last tap");
+  cmd->add_option("ID", a->id, "job id or jobs/ID")->required();
+  cmd->add_option("--taps", a->taps, "the job's new total of taps (more than it has)")->required();
+  cmd->callback([a] {
+    const auto jobs = v1::Jobs::NewStub(server_channel());
+    grpc::ClientContext context;
+    authorize(context);
+    v1::ExtendJobRequest request;
+    request.set_name(job_name(a->id));
+    request.set_taps(a->taps);
+    v1::Job job;
+    const grpc::Status status = jobs->ExtendJob(&context, request, &job);
+    if (!status.ok()) fail(context, status);
+    print_job(job);
+  });
+}
+
 void add_taps(CLI::App& app) {
   struct Args {
     std::string id;
@@ -298,6 +322,7 @@ void add_job_commands(CLI::App& app) {
   add_watch(app);
   add_list(app);
   add_cancel(app);
+  add_extend(app);
   add_taps(app);
 }
 

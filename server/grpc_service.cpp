@@ -11,6 +11,7 @@
 
 #include "engine/analysis/analyze.h"
 #include "engine/experiment/build_world.h"
+#include "engine/experiment/run.h"
 #include "engine/experiment/scene.h"
 #include "engine/version.h"
 #include "proto/metadata_text.h"
@@ -370,6 +371,37 @@ Status JobsService::CancelJob(grpc::ServerContext* context, const v1::CancelJobR
   } else {
     c_.workers.request_cancel(job.id);
     log_line("job " + std::to_string(job.id) + ": cancel requested, stops at the next tap");
+  }
+  to_proto(*c_.store.job(job.id), response);
+  return Status::OK;
+}
+
+Status JobsService::ExtendJob(grpc::ServerContext* context, const v1::ExtendJobRequest* request,
+                              v1::Job* response) {
+  JobRecord job;
+  if (Status s = find_job(context, c_.store, "name", request->name(), job); !s.ok()) return s;
+  nlohmann::json extended;
+  try {
+    extended = scene_with_more_taps(nlohmann::json::parse(job.scene_json), request->taps());
+  } catch (const SceneError& e) {
+    return invalid_argument(context, "taps", e.what());
+  } catch (const nlohmann::json::exception& e) {
+    return {StatusCode::FAILED_PRECONDITION, job_name(job.id) + ": its stored scene is unreadable"};
+  }
+  if (job.state != JobState::kSucceeded ||
+      !c_.store.extend_job(job.id, extended.dump(), request->taps())) {
+    return {StatusCode::FAILED_PRECONDITION, job_name(job.id) + " is " +
+                                                 std::string(to_string(job.state)) +
+                                                 ": only a SUCCEEDED job is extended"};
+  }
+  if (c_.queue.full()) {
+    // Extended but not yet queued: it is QUEUED in the store, so the next start takes it.
+    log_line("job " + std::to_string(job.id) + ": extended to " + std::to_string(request->taps()) +
+             " taps, queued at the next start (queue full)");
+  } else {
+    c_.queue.push(job.id, job.priority);
+    log_line("job " + std::to_string(job.id) + ": extended to " + std::to_string(request->taps()) +
+             " taps, queued");
   }
   to_proto(*c_.store.job(job.id), response);
   return Status::OK;

@@ -440,6 +440,24 @@ void HttpGateway::add_routes() {
          status.ok() ? send_message(res, job) : send_status(res, context, status);
        });
 
+  post(R"(/v1/jobs/([^/:]+):extend)",
+       [this](const httplib::Request& req, const std::string& body, httplib::Response& res) {
+         v1::ExtendJobRequest request;
+         request.set_name("jobs/" + req.matches[1].str());
+         // {"taps": N}: the new total.
+         const nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
+         if (!j.is_object() || !j.contains("taps") || !j["taps"].is_number_integer()) {
+           send_invalid(res, "taps", "the body must be {\"taps\": N}");
+           return;
+         }
+         request.set_taps(j["taps"].get<std::int32_t>());
+         grpc::ClientContext context;
+         forward_auth(req, context);
+         v1::Job job;
+         const grpc::Status status = jobs_->ExtendJob(&context, request, &job);
+         status.ok() ? send_message(res, job) : send_status(res, context, status);
+       });
+
   get(R"(/v1/jobs/([^/:]+)/taps)", [this](const httplib::Request& req, httplib::Response& res) {
     v1::ListTapsRequest request;
     request.set_parent("jobs/" + req.matches[1].str());

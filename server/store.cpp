@@ -624,6 +624,23 @@ void Store::mark_ended(std::int64_t id, JobState state, const std::string& error
   changed(id);
 }
 
+bool Store::extend_job(std::int64_t id, const std::string& scene_json, std::int32_t taps_total) {
+  std::lock_guard lock(write_mutex_);
+  sqlite::Transaction t(writer_);
+  writer_
+      .prepare(
+          "UPDATE jobs SET state = 'QUEUED', scene_json = ?2, taps_total = ?3, finished_ms = 0 "
+          "WHERE id = ?1 AND state = 'SUCCEEDED'")
+      .bind_int64(1, id)
+      .bind_text(2, scene_json)
+      .bind_int64(3, taps_total)
+      .run();
+  if (writer_.changes() != 1) return false;
+  t.commit();
+  changed(id);
+  return true;
+}
+
 // Only a RUNNING job has a current run: a queued job cancelled, or one left RUNNING by a killed
 // server, keeps its last run's stop unrecorded rather than wrong.
 void Store::stop_current_run(std::int64_t id) {

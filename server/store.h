@@ -122,6 +122,10 @@ class Store {
   // mark_queued and mark_ended also record when the job's current run stopped.
   void mark_queued(std::int64_t id);
   void mark_ended(std::int64_t id, JobState state, const std::string& error_message = "");
+  // More taps for a SUCCEEDED job (ExtendJob): its scene (scene_with_more_taps of the stored
+  // one) and taps_total replaced, back to QUEUED, in one transaction. False, changing nothing,
+  // when the job is not SUCCEEDED (any more).
+  bool extend_job(std::int64_t id, const std::string& scene_json, std::int32_t taps_total);
   // A worker starts measuring the job from `first_tap` with this code version: runs from that
   // tap on (whose taps were deleted by truncate_taps_after) are replaced by this one.
   void start_run(std::int64_t id, std::int32_t first_tap, const std::string& code_version);

@@ -177,6 +177,10 @@ TEST_F(HttpTest, ErrorsAreJsonWithTheStatusAndField) {
   expect_error(c.Get("/v1/jobs/999"), 404, "NOT_FOUND", "");
   expect_error(c.Get("/v1/jobs/999/taps"), 404, "NOT_FOUND", "");
   expect_error(c.Post("/v1/jobs/999:cancel", "", "application/json"), 404, "NOT_FOUND", "");
+  expect_error(c.Post("/v1/jobs/999:extend", R"({"taps": 10})", "application/json"), 404,
+               "NOT_FOUND", "");
+  expect_error(c.Post("/v1/jobs/999:extend", R"({"taps": "ten"})", "application/json"), 400,
+               "INVALID_ARGUMENT", "taps");
   expect_error(c.Get("/v1/jobs?state=SLEEPING"), 400, "INVALID_ARGUMENT", "state");
   expect_error(c.Get("/v1/jobs?page_token=x"), 400, "INVALID_ARGUMENT", "page_token");
   expect_error(c.Get("/v1/nothing"), 404, "NOT_FOUND", "");

@@ -326,6 +326,50 @@ TEST_F(ServerTest, BadRequestsGetSpecificStatusCodes) {
   }
 }
 
+// More taps for a finished job: it goes back to the queue, continues from its final
+// checkpoint, and its series is the one of a job that asked for the larger number from the start.
+TEST_F(ServerTest, ExtendedJobGoesOnAsIfItHadAskedForMoreTapsFromTheStart) {
+  const auto server = start({"--workers", "1"});
+  const auto channel = server->channel();
+  const auto jobs = v1::Jobs::NewStub(channel);
+  auto extend = [&](const std::string& name, int taps, std::string* field = nullptr) {
+    grpc::ClientContext context;
+    v1::ExtendJobRequest request;
+    request.set_name(name);
+    request.set_taps(taps);
+    v1::Job out;
+    const grpc::Status status = jobs->ExtendJob(&context, request, &out);
+    if (field != nullptr) *field = trailing_field(context);
+    return std::make_pair(status, out);
+  };
+  const v1::Job job = submit_ok(*jobs, test_support::small_scene(2, 1));
+  ASSERT_EQ(test_support::watch_to_end(*jobs, job.name()).messages.back().state(),
+            v1::Job::SUCCEEDED);
+  std::string field;
+  const auto fewer = extend(job.name(), 2, &field);
+  EXPECT_EQ(fewer.first.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(field, "taps");
+  EXPECT_NE(fewer.first.error_message().find("not more than the run's 2 taps"), std::string::npos)
+      << fewer.first.error_message();
+  EXPECT_EQ(extend("jobs/999", 5).first.error_code(), grpc::StatusCode::NOT_FOUND);
+
+  const auto extended = extend(job.name(), kTaps);
+  ASSERT_TRUE(extended.first.ok()) << extended.first.error_message();
+  EXPECT_EQ(extended.second.taps_total(), kTaps);
+  EXPECT_EQ(nlohmann::json::parse(extended.second.scene_json())["protocol"]["taps"], kTaps);
+  // Queued or running now: not SUCCEEDED, so a second extension is refused until it ends.
+  const auto again = extend(job.name(), kTaps + 1);
+  if (!again.first.ok()) {
+    EXPECT_EQ(again.first.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  ASSERT_EQ(test_support::watch_to_end(*jobs, job.name()).messages.back().state(),
+            v1::Job::SUCCEEDED);
+  const std::vector<double> phi = test_support::stored_phi(channel, job.name());
+  const std::size_t total = again.first.ok() ? kTaps + 1 : kTaps;
+  ASSERT_EQ(phi.size(), total);
+  for (int i = 0; i < kTaps; ++i) EXPECT_EQ(phi[i], reference_[i]) << "tap " << i + 1;
+}
+
 TEST_F(ServerTest, CancelStopsAtATapBoundaryAndKeepsTheTaps) {
   const auto server = start({"--workers", "1"});
   const auto channel = server->channel();
@@ -423,6 +467,15 @@ TEST_F(ServerTest, SubmitAndCancelNeedTheToken) {
     const grpc::Status refused = jobs->CancelJob(&context, request, &out);
     EXPECT_EQ(refused.error_code(), grpc::StatusCode::UNAUTHENTICATED);
     EXPECT_EQ(refused.error_message(), "missing authorization: Bearer TOKEN metadata");
+  }
+  {
+    grpc::ClientContext context;  // extending changes state too
+    v1::ExtendJobRequest request;
+    request.set_name(job.name());
+    request.set_taps(100);
+    v1::Job out;
+    EXPECT_EQ(jobs->ExtendJob(&context, request, &out).error_code(),
+              grpc::StatusCode::UNAUTHENTICATED);
   }
   // Reading needs no token; the job was not cancelled.
   grpc::ClientContext context;
