@@ -255,4 +255,28 @@ sed -i '7s/^6,0\./6,x0./' bad/taps.csv
 expect_error 2 'bad/taps.csv: line 7, column phi: not a number' e import --db new.sqlite bad
 [ ! -e new.sqlite ] || fail "a refused import created the database"
 [ "$(sqlite3 rt.sqlite 'select count(*) from jobs')" = 1 ] || fail "a refused import added a job"
+# 5. More taps: campaign.json raises b from 120 to 150. The finished job is extended (its
+# scene's protocol.taps, nothing else), goes on from its last tap, and its folder equals a
+# 150-tap `edwards run` byte for byte.
+python3 - ref-b.json > ref-b150.json <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); s["protocol"]["taps"] = 150; json.dump(s, sys.stdout)
+PY
+e run ref-b150.json --csv ref-b150.csv > ref-b150.log 2>&1 || fail "reference b150: $(cat ref-b150.log)"
+python3 - clone/camp/campaign.json <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1])); c["points"][1]["taps"] = 150
+json.dump(c, open(sys.argv[1], "w"))
+PY
+(cd clone && campaign run camp --for 5m --export-every 1s) || fail "extended campaign exited $?"
+grep -q 'b: extended from 120 to 150 taps' clone/camp/.work/campaign.log ||
+  fail "no extension in the log: $(tail -5 clone/camp/.work/campaign.log)"
+grep -q 'another scene' clone/camp/.work/campaign.log && fail "more taps were taken for another scene"
+f=clone/camp/points/b
+[ "$(job_field "$f/job.json" state)" = SUCCEEDED ] || fail "extended b did not succeed"
+[ "$(job_field "$f/job.json" taps_total)" = 150 ] || fail "extended b: taps_total"
+[ "$(python3 -c "import json; print(json.load(open('$f/scene.json'))['protocol']['taps'])")" = 150 ] ||
+  fail "extended b: the folder's scene does not say 150 taps"
+cut -d, -f1-10 "$f/taps.csv" > b150.csv
+cmp -s b150.csv ref-b150.csv || fail "extended b differs from a 150-tap run: $(diff b150.csv ref-b150.csv | head -5)"
 echo "campaign: ok"
