@@ -4,7 +4,7 @@ under data/paper-study/scenes/ and their entries in data/paper-study/campaign.js
 pilot's points as they are. Nothing runs; `scripts/campaign run data/paper-study ...` does.
 
   scripts/make_paper_study.py --integrator verlet --time-step 5e-5 [--max-relaxation 6]
-                              [--check-time-step 2.5e-5] [--dry-run]
+                              [--check-time-step 2.5e-5] [--taps-now N] [--dry-run]
 
 The points (docs/reproduction.md, "The campaign"): both sweeps of scenes/paper at 480 mm, one
 seed per point (the scenes' seed 1) — negative g at g_p = 6 ... 28 m/s^2 (12 points), rotating g
@@ -19,6 +19,11 @@ integrator and time step (the time-step study, docs/convergence.md), adaptive se
 with --max-relaxation, a longer limit on a tap's relaxation so that taps end at rest
 (docs/settling.md: the pilot's 5 of 100 taps hit the paper's 2.9 s). The decisions are written
 into each scene, so the scene files say exactly what ran.
+
+--taps-now N runs the study in rounds: each point's campaign.json entry asks for at most N taps
+now (its scene keeps the planned number); running make_paper_study.py again with a larger N (or
+without it) raises them, and scripts/campaign extends the finished jobs from their last tap
+(docs/campaign.md). So every point of both sweeps has a first φ̄ and σ_φ after one round.
 """
 import argparse
 import json
@@ -70,9 +75,13 @@ def main():
     p.add_argument("--max-relaxation", type=float, default=None)
     p.add_argument("--check-time-step", type=float, default=None,
                    help="the second time step of the paper's check (default: half --time-step)")
+    p.add_argument("--taps-now", type=int, default=None,
+                   help="this round's taps per point (at most the planned number)")
     p.add_argument("--dry-run", action="store_true", help="print the points, write nothing")
     args = p.parse_args()
     check_dt = args.check_time_step or args.time_step / 2
+    if args.taps_now is not None and args.taps_now < 1:
+        p.error("--taps-now: at least 1")
 
     points = []
     for g in PULSES:
@@ -91,9 +100,14 @@ def main():
     kept = [pt for pt in campaign["points"] if not pt["scene"].startswith("scenes/")]
     entries = []
     for (name, scene), prio in points:
-        entries.append({"scene": f"scenes/{name}.json", "priority": prio})
+        entry = {"scene": f"scenes/{name}.json", "priority": prio}
+        planned = scene["protocol"]["taps"]
+        if args.taps_now is not None and args.taps_now < planned:
+            entry["taps"] = args.taps_now
+        entries.append(entry)
         if args.dry_run:
-            print(f"{prio:3d}  {name:32s} {scene['protocol']['taps']:5d} taps  "
+            now = f" (now {entry['taps']})" if "taps" in entry else ""
+            print(f"{prio:3d}  {name:32s} {planned:5d} taps{now}  "
                   f"{scene['integrator']} {scene['time_step']:g} s")
     if args.dry_run:
         return 0
