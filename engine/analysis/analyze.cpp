@@ -258,7 +258,7 @@ AnalysisResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOpti
     s.phi.assign(inputs[i].phi.begin() + static_cast<std::ptrdiff_t>(discard), inputs[i].phi.end());
     s.out->statistics = phi_statistics(s.phi, options);
     s.out->n = s.stats().n;
-    if (!(s.stats().std > 0.0)) {
+    if (is_constant(s.stats().mean, s.stats().std)) {
       refuse_series(s,
                     "series '" + inputs[i].name + "' (" + inputs[i].source +
                         "): phi is constant; no density can be estimated",

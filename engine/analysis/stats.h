@@ -21,6 +21,13 @@ double mean(std::span<const double> x);
 /// Sample standard deviation with the 1/(n-1) normalisation. Requires n >= 2.
 double standard_deviation(std::span<const double> x);
 
+/// Whether a series with this mean and standard deviation is constant: rounding leaves a
+/// spread of ~1e-16 |mean| in a series of equal values (60 × 0.81 has σ ≈ 1e-16), so σ at or
+/// below 1e-12 |mean| counts as none. No density, test or compactivity exists for it.
+inline bool is_constant(double mean_value, double std_value) {
+  return !(std_value > 1e-12 * (mean_value < 0.0 ? -mean_value : mean_value));
+}
+
 /// Textbook 95 % interval of the mean: x̄ ± t_{0.975, n_eff-1} s / sqrt(n_eff)
 /// (Student t, Boost.Math). n_eff = n for independent taps.
 Interval mean_ci95(double mean_value, double std_value, double n_eff);

@@ -71,8 +71,7 @@ TwoSampleComparison compare_two_samples(std::span<const double> a, std::span<con
                                   " taps, the comparison needs at least 20");
     }
     s[k] = series_statistics(series[k]);
-    // Rounding leaves a spread of ~1e-16 |φ| in a constant series.
-    if (!(s[k].std > 1e-12 * std::abs(s[k].mean))) {
+    if (is_constant(s[k].mean, s[k].std)) {
       throw std::invalid_argument(which + ": constant, no spread");
     }
   }

@@ -10,6 +10,7 @@
 #include "engine/analysis/analysis_json.h"
 #include "engine/analysis/analyze.h"
 #include "engine/analysis/quadron_ensemble.h"
+#include "engine/analysis/stats.h"
 #include "engine/analysis/tap_series.h"
 #include "engine/analysis/transient.h"
 
@@ -362,6 +363,15 @@ TEST(AnalysisAnalyze, EverySeriesThrowsNamingTheFirstThatCannotBeAnalysed) {
   SeriesInput constant = quadron_series("constant", 6000, 100, 42);
   std::fill(constant.phi.begin(), constant.phi.end(), 0.83);
   EXPECT_EQ(refused(constant).series(), "constant");
+  // Equal values whose mean rounds (60 × 0.81: σ ≈ 1e-16, not 0) are constant too, not a
+  // failed kernel density further on.
+  SeriesInput nearly = quadron_series("nearly", 6000, 60, 44);
+  std::fill(nearly.phi.begin(), nearly.phi.end(), 0.81);
+  ASSERT_GT(standard_deviation(nearly.phi), 0.0)
+      << "the case this checks: rounding leaves a spread";
+  const SeriesNotAnalysable n = refused(nearly);
+  EXPECT_EQ(n.series(), "nearly");
+  EXPECT_NE(std::string(n.what()).find("phi is constant"), std::string::npos) << n.what();
   o.method = Method::kLogistic;  // the joint fit leaves a separate series out the same way
   EXPECT_EQ(refused(quadron_series("far", 200000, 500, 41)).series(), "far");
   EXPECT_NO_THROW(analyze(ladder(), o));
