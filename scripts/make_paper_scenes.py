@@ -4,8 +4,11 @@
 Decisions (docs/physics.md): default box width 480 mm (the literal
 280 mm cannot hold the 400 mm test square; a 280 mm negative-g variant is written too, with the
 default test square, which keeps two large diameters from every wall); pulse as an acceleration
-in m/s^2, swept 6..28; rotation frequency f swept 0.5..2 Hz, rest 3 s; gear6 at dt = 1e-5 s
-(gear6 at the paper's 5e-5 s is unstable, docs/convergence.md); 3000 taps per point.
+in m/s^2, swept 6..28; rotation frequency f swept 0.5..2 Hz, rest 3 s; velocity Verlet at the
+paper's dt = 5e-5 s (the time-step study found its tap statistics indistinguishable from gear6
+at 5e-6 s, at a fifth of gear6's steps at 1e-5 s: docs/convergence.md, "Tap statistics against
+time step"); adaptive settling, with a relaxation of up to 6 s so that taps are measured at rest
+(the pilot: 5 of 100 taps reached the paper's 2.9 s, docs/reproduction.md); 3000 taps per point.
 Run from the repository root: scripts/make_paper_scenes.py
 """
 import copy
@@ -21,19 +24,20 @@ FREQUENCIES = [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]
 
 def base(name, width, height, protocol, seed=1):
     scene = {"name": name, "seed": seed, "box": {"width": width, "height": height},
-             "grains": copy.deepcopy(GRAINS), "material": MATERIAL, "time_step": 1e-5,
-             "integrator": "gear6", "gravity": [0, -9.81], "protocol": protocol,
+             "grains": copy.deepcopy(GRAINS), "material": MATERIAL, "time_step": 5e-5,
+             "integrator": "verlet", "gravity": [0, -9.81], "protocol": protocol,
              "measure": {"stress": True, "segregation": False}}
     return scene
 
 
 def negative_g(pulse, taps=3000):
     return {"kind": "negative_g", "pulse_accel": pulse, "pulse_duration": 0.1, "period": 3.0,
-            "taps": taps}
+            "taps": taps, "settle": "adaptive", "max_relaxation": 6.0}
 
 
 def rotating_g(frequency, taps=3000):
-    return {"kind": "rotating_g", "frequency": frequency, "rest": 3.0, "taps": taps}
+    return {"kind": "rotating_g", "frequency": frequency, "rest": 3.0, "taps": taps,
+            "settle": "adaptive", "max_relaxation": 6.0}
 
 
 def write(path, scene):
