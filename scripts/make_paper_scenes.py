@@ -79,6 +79,9 @@ def main():
         s["integrator"] = "verlet"
         s["time_step"] = 5e-5
         s["protocol"]["settle"] = "adaptive"
+        # No longer limit: these relaxations end at 1.1-1.6 s, within the period (0-1 % of the
+        # taps reach it, docs/convergence.md), and tests switch these scenes to fixed settling.
+        del s["protocol"]["max_relaxation"]
         s["protocol"]["preparation_time"] = 3.0
         # The paper's relaxation (3 s): with 1.5 s, 25-29 % of the taps ended before the pile
         # was at rest (docs/convergence.md, "Tap statistics against time step"); adaptive

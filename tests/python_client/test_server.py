@@ -109,6 +109,24 @@ class PythonClientTest(unittest.TestCase):
                          reference)
         self.assertEqual(list(self.client.taps(job)["phi"]), reference)
 
+        # More taps: the finished job goes on to 6, equal to a 6-tap run from the start.
+        extended = self.client.extend(job, 6)
+        self.assertEqual(extended.taps_total, 6)
+        self.assertEqual(self.client.wait(job).state, PB.Job.SUCCEEDED)
+        with open(scene_path, "w") as f:
+            f.write(small_scene(6))
+        longer = os.path.join(self.work, "ref6.sqlite")
+        subprocess.run([os.path.join(BIN, "edwards"), "run", scene_path, "--out", longer],
+                       check=True, capture_output=True)
+        self.assertEqual([t.phi for t in self.client.tap_messages(job.name)],
+                         [r[0] for r in sqlite3.connect(longer).execute(
+                             "SELECT phi FROM taps ORDER BY tap")])
+        with self.assertRaises(EdwardsError) as e:
+            self.client.extend(job, 6)
+        self.assertEqual(e.exception.code, grpc.StatusCode.INVALID_ARGUMENT)
+        with self.assertRaises(ValueError):
+            self.client.analysis([job], discard="some")
+
         long_job = self.client.submit(small_scene(500))
         jobs = self.client.jobs(page_size=1)
         self.assertEqual([j.name for j in jobs], [job.name, long_job.name])

@@ -205,6 +205,12 @@ class Client:
         return self._call(self._jobs.CancelJob, pb.CancelJobRequest(name=_name(job)),
                           metadata=self._auth)
 
+    def extend(self, job, taps):
+        """More taps for a SUCCEEDED job: it goes on from its last tap to `taps` in all, its
+        series as if it had asked for them from the start (ExtendJob). Returns the Job."""
+        return self._call(self._jobs.ExtendJob, pb.ExtendJobRequest(name=_name(job), taps=taps),
+                          metadata=self._auth)
+
     def tap_messages(self, job, page_size=0):
         out, token = [], ""
         while True:
@@ -240,11 +246,16 @@ class Client:
     def analysis(self, jobs, reference=None, discard=0, method="kde", curves=False,
                  bootstrap=0, seed=1):
         """The `edwards analyze --json` document (a dict) of these jobs, computed by the
-        server; reference defaults to the first job."""
+        server; reference defaults to the first job. discard: taps dropped from the start of
+        each series, or "auto" for each series' own MSER-5 transient."""
         names = [_name(j) for j in jobs]
         if not names:
             raise ValueError("analysis: no jobs")
+        auto = discard == "auto"
+        if not auto and (not isinstance(discard, int) or isinstance(discard, bool)):
+            raise ValueError(f"analysis: discard: {discard!r} is neither a number of taps nor 'auto'")
         request = pb.GetAnalysisRequest(jobs=names, reference=_name(reference or names[0]),
-                                        discard=discard, method=method, curves=curves,
-                                        bootstrap=bootstrap, seed=seed)
+                                        discard=0 if auto else discard, discard_transient=auto,
+                                        method=method, curves=curves, bootstrap=bootstrap,
+                                        seed=seed)
         return json.loads(self._call(self._results.GetAnalysis, request).json)
