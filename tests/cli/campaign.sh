@@ -124,6 +124,9 @@ while [ $SECONDS -lt $until_time ]; do
 done
 [ $ahead -eq 1 ] || fail "no commit with taps after the checkpoint: $(git log --oneline)"
 server_pid=$(python3 -c 'import json; print(json.load(open("camp/.work/server.json"))["pid"])')
+# Submitted highest priority first (a worker takes a job the moment it exists): b, then a.
+first=$(grep -m1 -o 'queued (scene [a-z-]*' camp/.work/edwardsd.log)
+[ "$first" = "queued (scene b" ] || fail "the higher priority was not submitted first: $first"
 kill -9 $campaign_pid
 wait $campaign_pid 2> /dev/null || true
 campaign_pid=""
