@@ -27,7 +27,7 @@ TEST(RegularPolygon, VertexZeroOnPositiveXAxisAndCounterClockwise) {
   EXPECT_DOUBLE_EQ(deca[0].x, 0.009);
   EXPECT_DOUBLE_EQ(deca[0].y, 0.0);
   for (const Vec2 v : deca) EXPECT_NEAR(length(v), 0.009, 1e-17);  // a few ulp of 0.009
-  EXPECT_GT(deca[1].y, 0.0);  // counter-clockwise
+  EXPECT_GT(deca[1].y, 0.0);                                       // counter-clockwise
   EXPECT_TRUE(is_convex_ccw(deca));
 }
 
@@ -153,8 +153,7 @@ TEST(PlacePolygon, SameBitsAsTheScalarRotation) {
     const double c = std::cos(a);
     const double s = std::sin(a);
     std::vector<Vec2> out(local.size());
-    place_polygon(local.data(), static_cast<std::uint32_t>(local.size()), centre, c, s,
-                  out.data());
+    place_polygon(local.data(), static_cast<std::uint32_t>(local.size()), centre, c, s, out.data());
     for (std::size_t k = 0; k < local.size(); ++k) {
       const Vec2 expected = centre + rotate(local[k], c, s);
       ASSERT_EQ(std::bit_cast<std::uint64_t>(out[k].x), std::bit_cast<std::uint64_t>(expected.x));
