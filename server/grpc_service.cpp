@@ -388,21 +388,21 @@ Status JobsService::ExtendJob(grpc::ServerContext* context, const v1::ExtendJobR
   } catch (const nlohmann::json::exception& e) {
     return {StatusCode::FAILED_PRECONDITION, job_name(job.id) + ": its stored scene is unreadable"};
   }
+  // As SubmitJob: a full queue refuses, before anything stored changes.
+  std::lock_guard lock(submit_mutex_);
+  if (c_.queue.full()) {
+    return {StatusCode::RESOURCE_EXHAUSTED,
+            "the queue is full (" + std::to_string(c_.queue.size()) + " jobs, --max-queued)"};
+  }
   if (job.state != JobState::kSucceeded ||
       !c_.store.extend_job(job.id, extended.dump(), request->taps())) {
     return {StatusCode::FAILED_PRECONDITION, job_name(job.id) + " is " +
                                                  std::string(to_string(job.state)) +
                                                  ": only a SUCCEEDED job is extended"};
   }
-  if (c_.queue.full()) {
-    // Extended but not yet queued: it is QUEUED in the store, so the next start takes it.
-    log_line("job " + std::to_string(job.id) + ": extended to " + std::to_string(request->taps()) +
-             " taps, queued at the next start (queue full)");
-  } else {
-    c_.queue.push(job.id, job.priority);
-    log_line("job " + std::to_string(job.id) + ": extended to " + std::to_string(request->taps()) +
-             " taps, queued");
-  }
+  c_.queue.push(job.id, job.priority);
+  log_line("job " + std::to_string(job.id) + ": extended to " + std::to_string(request->taps()) +
+           " taps, queued");
   to_proto(*c_.store.job(job.id), response);
   return Status::OK;
 }

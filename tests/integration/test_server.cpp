@@ -428,6 +428,21 @@ TEST_F(ServerTest, AFullQueueRefusesSubmits) {
   v1::Job job;
   EXPECT_EQ(jobs->SubmitJob(&context, request, &job).error_code(),
             grpc::StatusCode::RESOURCE_EXHAUSTED);
+  // Extending queues a job too: refused alike, and the job is left as it was.
+  {
+    grpc::ClientContext c;
+    v1::ExtendJobRequest extend;
+    extend.set_name(running.name());  // not SUCCEEDED either, but the full queue is said first
+    extend.set_taps(600);
+    v1::Job out;
+    EXPECT_EQ(jobs->ExtendJob(&c, extend, &out).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    grpc::ClientContext g;
+    v1::GetJobRequest get;
+    get.set_name(running.name());
+    v1::Job now;
+    ASSERT_TRUE(jobs->GetJob(&g, get, &now).ok());
+    EXPECT_EQ(now.taps_total(), 500);
+  }
   EXPECT_EQ(server->terminate(), 0);
 }
 
