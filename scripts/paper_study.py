@@ -68,10 +68,15 @@ class Point:
 
 
 def analyze(edwards, point, discard, extra=()):
-    out = run([edwards, "analyze", "--series", f"{point.name}={point.taps_csv}", "--reference",
-               point.name, "--test-area", repr(point.test_area), "--discard", str(discard),
-               "--json", *extra])
-    return json.loads(out)["series"][0]
+    """The point's series in `edwards analyze --json`; a series the analysis cannot use (exit 1,
+    the document still printed) comes back with its `error`."""
+    out = subprocess.run([edwards, "analyze", "--series", f"{point.name}={point.taps_csv}",
+                          "--reference", point.name, "--test-area", repr(point.test_area),
+                          "--discard", str(discard), "--json", *extra],
+                         capture_output=True, text=True)
+    if out.returncode not in (0, 1):
+        raise RuntimeError(f"edwards analyze: {out.stderr.strip()}")
+    return json.loads(out.stdout)["series"][0]
 
 
 def first_taps_csv(point, discard, n, tmp):
@@ -100,6 +105,10 @@ def halves(point, discard):
 def point_row(edwards, point, tmp):
     s = analyze(edwards, point, "auto")
     discard = s["discarded"]
+    if "phi_mean" not in s:  # too few taps left after the transient, so far
+        return {"point": point.name, "protocol": point.protocol, "parameter": point.parameter,
+                "width": point.width, "taps": len(point.rows), "discarded": discard,
+                "error": s.get("error", "not analysed")}
     row = {"point": point.name, "protocol": point.protocol, "parameter": point.parameter,
            "width": point.width, "taps": len(point.rows), "discarded": discard, "n": s["n"],
            "phi_mean": s["phi_mean"], "phi_mean_ci95": s["phi_mean_ci95_autocorr"],
@@ -152,6 +161,10 @@ def markdown(rows, checks):
           "| steps / tap | wall s / tap |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
+        if "error" in r:
+            print(f"| {r['point']} | {r['taps']} | {r['discarded']} | not analysed yet: fewer "
+                  f"than 50 taps after the transient | | | | | | | | |")
+            continue
         p100 = "–" if r["normality_p_first100"] is None else f"{r['normality_p_first100']:.2f}"
         wall = "–" if r["wall_per_tap"] is None else f"{r['wall_per_tap']:.1f}"
         print(f"| {r['point']} | {r['taps']} | {r['discarded']} | {r['phi_mean']:.5f} "
