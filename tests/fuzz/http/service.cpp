@@ -9,6 +9,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "engine/experiment/scene.h"
+#include "engine/experiment/scene_facts.h"
 #include "server/metrics.h"
 
 namespace edwards::fuzz {
@@ -135,7 +137,8 @@ void Service::seed() {
                  double mean, double sigma, bool stress) {
     const std::string scene = scene_.dump();
     const auto [job, inserted] =
-        store_->insert_job({"fuzz", scene, request_id, 0, std::move(labels), 120, "fuzz", 1});
+        store_->insert_job({"fuzz", scene, request_id, 0, std::move(labels), 120, "fuzz", 1,
+                            scene_facts(parse_scene(scene_))});
     std::normal_distribution<double> phi(mean, sigma);
     for (int k = 1; k <= taps; ++k) {
       store_->append_tap(job.id, tap_record(k, sigma > 0.0 ? phi(random) : mean, stress));
