@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "client/discard_option.h"
 #include "client/server_client.h"
 #include "edwards/v1/edwards.grpc.pb.h"
 #include "engine/analysis/analysis_json.h"
@@ -29,9 +30,7 @@ struct AnalyzeArgs {
   double rcp = 0.855;
   std::string kernel = "gaussian";
   std::string method = "kde";
-  std::size_t discard = 0;
-  bool discard_transient = false;  // --discard auto
-  std::string discard_text;
+  DiscardOption discard;
   bool curves = false;
   bool json = false;
   std::size_t bootstrap = 200;
@@ -104,8 +103,8 @@ int run_on_server(const AnalyzeArgs& a) {
   v1::GetAnalysisRequest request;
   for (const std::string& j : a.jobs) request.add_jobs(name(j));
   request.set_reference(name(a.reference));
-  request.set_discard(static_cast<std::int32_t>(a.discard));
-  request.set_discard_transient(a.discard_transient);
+  request.set_discard(static_cast<std::int32_t>(a.discard.taps));
+  request.set_discard_transient(a.discard.transient);
   request.set_method(a.method);
   request.set_curves(a.curves);
   request.set_bootstrap(static_cast<std::int32_t>(a.bootstrap));
@@ -150,8 +149,8 @@ int run(const AnalyzeArgs& a, bool has_grain_area, bool has_test_area) {
     return 2;
   }
   o.method = *method;
-  o.discard = a.discard;
-  o.discard_transient = a.discard_transient;
+  o.discard = a.discard.taps;
+  o.discard_transient = a.discard.transient;
   o.curves = a.curves;
   o.bootstrap = a.bootstrap;
   o.seed = a.seed;
@@ -235,24 +234,7 @@ void add_analyze_command(CLI::App& app) {
                   "kde (overlapping histograms), logistic (one joint fit of all series) or "
                   "logistic-pairwise (one fit per series against the reference)")
       ->capture_default_str();
-  cmd->add_option("--discard", args->discard_text,
-                  "drop each series' first N taps, or 'auto': each its own transient (MSER-5)")
-      ->check([args](const std::string& text) -> std::string {
-        if (text == "auto") {
-          args->discard_transient = true;
-          return "";
-        }
-        std::size_t used = 0;
-        try {
-          args->discard = std::stoul(text, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != text.size() || text[0] == '-') {
-          return "'" + text + "' is neither a number of taps nor 'auto'";
-        }
-        return "";
-      });
+  add_discard_option(cmd, args->discard);
   cmd->add_flag("--curves", args->curves, "add densities and Q curves to the output");
   cmd->add_flag("--json", args->json, "print the JSON document (otherwise a short table)");
   cmd->add_option("--protocol", args->protocols,

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "client/commands.h"
+#include "client/discard_option.h"
 #include "engine/analysis/tap_series.h"
 #include "engine/analysis/transient.h"
 #include "engine/analysis/two_sample.h"
@@ -18,7 +19,7 @@ namespace {
 
 struct CompareArgs {
   std::string files[2];
-  std::string discard = "0";
+  DiscardOption discard;
   bool json = false;
 };
 
@@ -29,19 +30,8 @@ struct Side {
 };
 
 int compare(const CompareArgs& a) {
-  std::size_t fixed = 0;
-  const bool automatic = a.discard == "auto";
-  if (!automatic) {
-    try {
-      std::size_t used = 0;
-      fixed = std::stoul(a.discard, &used);
-      if (used != a.discard.size() || a.discard[0] == '-') throw std::invalid_argument("");
-    } catch (const std::exception&) {
-      std::fprintf(stderr, "edwards: --discard: '%s' is neither a number of taps nor 'auto'\n",
-                   a.discard.c_str());
-      return 2;
-    }
-  }
+  const std::size_t fixed = a.discard.taps;
+  const bool automatic = a.discard.transient;
   Side side[2];
   for (int k = 0; k < 2; ++k) {
     try {
@@ -112,9 +102,7 @@ void add_compare_command(CLI::App& app) {
       "compare", "two tap series from the same steady state? mean, variance and shape tests");
   cmd->add_option("A", a->files[0], "tap CSV (a phi column)")->required();
   cmd->add_option("B", a->files[1], "tap CSV (a phi column)")->required();
-  cmd->add_option("--discard", a->discard,
-                  "taps dropped from the start of each series, or 'auto' (MSER-5, per series)")
-      ->capture_default_str();
+  add_discard_option(cmd, a->discard);
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([a] { throw CLI::RuntimeError(compare(*a)); });
 }

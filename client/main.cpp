@@ -22,6 +22,14 @@ int main(int argc, char** argv) {
   edwards::cli::add_job_folder_commands(app);
   edwards::cli::add_expand_command(app);
   edwards::cli::add_plot_command(app, server);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own exit code (docs/running.md)
+  } catch (const CLI::ParseError& e) {
+    // CLI11 prints the message (or the help); a wrong command line is bad input, exit 2 as
+    // documented, not CLI11's own 1xx codes.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   return 0;
 }
