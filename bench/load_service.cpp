@@ -171,14 +171,7 @@ int run(const Args& a) {
   // each job's taps against `edwards run` of its scene.
   const auto jobs = v1::Jobs::NewStub(server->channel());
   if (a.soak_minutes == 0) {
-    for (const std::string& b : {b1, b2}) {
-      grpc::ClientContext c;
-      c.AddMetadata("authorization", "Bearer " + token);
-      v1::CancelJobRequest request;
-      request.set_name(b);
-      v1::Job job;
-      jobs->CancelJob(&c, request, &job);
-    }
+    for (const std::string& b : {b1, b2}) ts::cancel(*jobs, b, token);
   }
   for (const std::string& s : report.submitted) scene_of[s] = submitted;
   std::map<std::string, std::vector<double>> reference;

@@ -469,6 +469,15 @@ v1::Job get(v1::Jobs::Stub& jobs, const std::string& name) {
   return job;
 }
 
+grpc::Status cancel(v1::Jobs::Stub& jobs, const std::string& name, const std::string& token) {
+  grpc::ClientContext c;
+  c.AddMetadata("authorization", "Bearer " + token);
+  v1::CancelJobRequest request;
+  request.set_name(name);
+  v1::Job job;
+  return jobs.CancelJob(&c, request, &job);
+}
+
 bool wait_ended(v1::Jobs::Stub& jobs, const std::string& name, double seconds) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < deadline) {

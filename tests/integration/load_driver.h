@@ -78,6 +78,8 @@ double metric(const std::string& http_address, const std::string& name);
 // SubmitJob with the token (throws on an error), GetJob (throws), waiting for a job's end.
 v1::Job submit(v1::Jobs::Stub& jobs, const std::string& scene, const std::string& token);
 v1::Job get(v1::Jobs::Stub& jobs, const std::string& name);
+// CancelJob with the token; the status (a job that has ended already is FAILED_PRECONDITION).
+grpc::Status cancel(v1::Jobs::Stub& jobs, const std::string& name, const std::string& token);
 bool wait_ended(v1::Jobs::Stub& jobs, const std::string& name, double seconds);
 // particle-steps/s of the workers over `seconds`, from the counter of /metrics.
 double steps_rate(const std::string& http_address, double seconds);

@@ -105,14 +105,7 @@ TEST(Load, SixtyFourClientsGetEveryAnswerFastAndNoTapIsLostOrDoubled) {
 
   // Afterwards: the long jobs cancelled, the submitted ones run to their end; every job's
   // taps are 1..n, once each, n its taps_done.
-  for (const std::string& b : {b1, b2}) {
-    grpc::ClientContext c;
-    c.AddMetadata("authorization", "Bearer " + token);
-    v1::CancelJobRequest request;
-    request.set_name(b);
-    v1::Job job;
-    ASSERT_TRUE(jobs->CancelJob(&c, request, &job).ok());
-  }
+  for (const std::string& b : {b1, b2}) ASSERT_TRUE(test_support::cancel(*jobs, b, token).ok());
   std::vector<std::string> all = {a1, a2, b1, b2};
   all.insert(all.end(), submitted.begin(), submitted.end());
   for (const std::string& name : all) {
