@@ -152,13 +152,14 @@ void WorkerPool::run_job(std::int64_t id) {
     };
     options.on_progress = [this, &running, &world] { count_steps(*running, world.step_count()); };
     switch (tapping.run(options)) {
+      // Logged before the state is stored: whoever sees the job ended finds the line in the log.
       case RunOutcome::kFinished:
-        store_.mark_ended(id, JobState::kSucceeded);
         log_line(job_label(id) + ": finished, " + std::to_string(tapping.taps_done()) + " taps");
+        store_.mark_ended(id, JobState::kSucceeded);
         break;
       case RunOutcome::kCancelled:
-        store_.mark_ended(id, JobState::kCancelled);
         log_line(job_label(id) + ": cancelled after tap " + std::to_string(tapping.taps_done()));
+        store_.mark_ended(id, JobState::kCancelled);
         break;
       case RunOutcome::kStopped:
         store_.mark_queued(id);

@@ -37,6 +37,7 @@ out = json.loads(subprocess.run([sys.argv[2], "compare", f"{p}/a10/taps.csv",
                                 check=True, capture_output=True, text=True).stdout)
 assert c["p_mean"] == out["mean"]["p_value"] and c["p_shape"] == out["shape"]["p_value"], (c, out)
 PY
-python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" --markdown |
-  grep -q "^| a10 | 210 |" || fail "markdown table"
+python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" --markdown \
+  > "$TMP/r.md" || fail "markdown report failed"
+grep -q "^| a10 | 210 |" "$TMP/r.md" || fail "markdown table: $(head -3 "$TMP/r.md")"
 echo "paper_study_report: ok"
