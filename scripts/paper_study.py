@@ -3,6 +3,8 @@
 data alone: nothing is run again.
 
   scripts/paper_study.py report [DIR] [--edwards build/bin/edwards] [--markdown]
+  scripts/paper_study.py findings [DIR] [--edwards BIN] [--markdown] [--json FILE]
+                                  [--figures OUTDIR] [--min-taps N]
 
 DIR (default data/paper-study) is a campaign folder (docs/campaign.md); every point with a
 points/NAME/taps.csv is reported. Per point: its protocol and parameter (g_p or f), taps, the
@@ -14,6 +16,13 @@ their mean σ over σ_φ √2 — the paper: 0.01 % and within 1 % of 1), the ta
 at rest, the relaxation's mean and longest, steps per tap and wall time per tap (job.json's runs).
 Then the time-step checks (a point and its `-dtX` twin): `edwards compare --discard auto`'s
 p-values for mean, variance and shape.
+
+`findings`: the paper's findings (docs/reproduction.md, "The comparison with the paper"), each
+with the project's numbers and a verdict by a stated rule: from the report's per-point rows and
+`edwards analyze --discard auto` of the sweep points together (kde and logistic), the figures by
+`edwards plot`. Pilots and time-step twins are left out; points of another test area (the 280 mm
+box) are comparison points only; points with fewer than --min-taps taps after the transient are
+listed as not analysed yet.
 
 Every number comes from the edwards binary (analysis) or is a plain count or mean of a CSV
 column; the test square's area comes from `edwards expand --facts` (the scene's own rule).
@@ -79,13 +88,14 @@ def analyze(edwards, point, discard, extra=()):
     return json.loads(out.stdout)["series"][0]
 
 
-def first_taps_csv(point, discard, n, tmp):
-    """A CSV of the first n taps after the transient (the paper's short-series normality)."""
-    path = os.path.join(tmp, f"{point.name}-first{n}.csv")
+def kept_taps_csv(point, discard, n, tmp, tag):
+    """A CSV of the first n taps after the transient (all with n None), in folder tmp/tag."""
+    os.makedirs(os.path.join(tmp, tag), exist_ok=True)
+    path = os.path.join(tmp, tag, f"{point.name}.csv")
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(point.rows[0].keys()))
         w.writeheader()
-        for r in point.rows[discard:discard + n]:
+        for r in point.rows[discard:None if n is None else discard + n]:
             w.writerow(r)
     return path
 
@@ -115,7 +125,7 @@ def point_row(edwards, point, tmp):
            "phi_std": s["phi_std"], "phi_std_ci95": s["phi_std_ci95_autocorr"],
            "tau_int": s["tau_int"], "normality_p": s["normality"]["p_value"]}
     if s["n"] >= 150:
-        short = first_taps_csv(point, discard, 100, tmp)
+        short = kept_taps_csv(point, discard, 100, tmp, "first100")  # short-series normality
         out = run([edwards, "analyze", "--series", f"first={short}", "--reference", "first",
                    "--test-area", repr(point.test_area), "--json"])
         row["normality_p_first100"] = json.loads(out)["series"][0]["normality"]["p_value"]
@@ -133,13 +143,18 @@ def point_row(edwards, point, tmp):
     return row
 
 
+def twin_base(name, names):
+    """The point whose time-step twin `name` is (NAME-dtX), or None."""
+    m = re.fullmatch(r"(.+)-dt([0-9.e-]+)", name)
+    return m.group(1) if m and m.group(1) in names else None
+
+
 def time_step_checks(edwards, points):
     by_name = {p.name: p for p in points}
     checks = []
     for p in points:
-        m = re.fullmatch(r"(.+)-dt([0-9.e-]+)", p.name)
-        if m and m.group(1) in by_name:
-            base = by_name[m.group(1)]
+        base = by_name.get(twin_base(p.name, by_name))
+        if base:
             d = json.loads(run([edwards, "compare", base.taps_csv, p.taps_csv, "--discard",
                                 "auto", "--json"]))
             checks.append({"point": base.name, "twin": p.name, "time_step": base.scene["time_step"],
@@ -184,24 +199,707 @@ def markdown(rows, checks):
                   f"{c['p_shape']:.2f} |")
 
 
+# --- findings: the paper's claims against the project's numbers (docs/reproduction.md) -------
+
+# The paper's numbers (Becker & Kassner 2015; docs/reproduction.md lists them).
+PAPER_G_MIN = 20.0              # m/s²: minimum of φ̄(g_p), peak of σ_φ
+PAPER_PHI_F = (0.814, 0.821)    # φ̄ at low and high f, "about": read to ±PHI_F_TOLERANCE
+PHI_F_TOLERANCE = 0.002
+PAPER_NZ_OVER_VG = 556.51       # m⁻², the ideal-quadron fit
+PAPER_TAPS = 3000               # its series length: normality at 3000 taps and the halves
+DECIDE_TAPS = 1000              # issue 10's minimum per point
+AGREES, DISAGREES, UNDECIDED = "agrees", "disagrees", "not yet decidable"
+METHODS = ("kde", "logistic")   # the paper's estimator and the unbiased one (docs/analysis.md)
+VERDICT_RULE = (
+    "A test that rejects decides at any series length; one that does not reject decides only "
+    f"when every series in it has ≥ {DECIDE_TAPS} taps kept (issue 10's minimum per point; "
+    "shorter series have little power). Where K of M per-series tests are counted, "
+    "\"more than chance\" means a binomial tail P(X ≥ K | M, 5 %) below 5 %.")
+
+
+def more_than_chance(k, m, level=0.05):
+    """Whether k rejections at 5 % among m independent tests are more than chance explains."""
+    tail = sum(math.comb(m, j) * level ** j * (1 - level) ** (m - j) for j in range(k, m + 1))
+    return tail < level
+
+
+def gated(rejected, n_min):
+    return DISAGREES if rejected else (AGREES if n_min >= DECIDE_TAPS else UNDECIDED)
+
+
+def pm(value, err, digits=0):
+    if value is None:
+        return "–"
+    return f"{value:.{digits}f}" + ("" if err is None else f" ± {err:.{digits}f}")
+
+
+def with_ci(value, ci, digits=5):
+    return "–" if value is None else f"{value:.{digits}f} {fmt_ci(ci, digits)}"
+
+
+def split_points(points, rows, min_taps):
+    """The sweep points analysed, those not yet, the comparison points (another test area) and
+    the points left out of the sweep findings, each with why."""
+    names = {p.name for p in points}
+    excluded, kept = [], []
+    for p in points:
+        base = twin_base(p.name, names)
+        if p.name.startswith("pilot-"):
+            excluded.append((p, "pilot: another run of a sweep point's parameters"))
+        elif base:
+            excluded.append((p, f"time-step twin of {base} (the report's time-step check)"))
+        else:
+            kept.append(p)
+    if not kept:
+        raise RuntimeError("no sweep point: every point is a pilot or a time-step twin")
+    # The sweeps share one test area, so one V_g; a point with another (the 280 mm box) has
+    # other V values and is compared by φ̄ only.
+    areas = {}
+    for p in kept:
+        areas.setdefault(round(p.test_area, 12), []).append(p)
+    area = max(areas, key=lambda a: (len(areas[a]), a))
+    sweep, comparison = areas.pop(area), [p for ps in areas.values() for p in ps]
+    ok = lambda p: rows[p.name].get("n", 0) >= min_taps
+    return ([p for p in sweep if ok(p)], [p for p in sweep if not ok(p)],
+            [p for p in comparison if ok(p)], [p for p in comparison if not ok(p)], excluded)
+
+
+def middle(group, rows):
+    group = sorted(group, key=lambda p: rows[p.name]["phi_mean"])
+    return group[(len(group) - 1) // 2]
+
+
+def series_names(points):
+    """Series names for the analysis and the figures' legends: the last part of the point's
+    name (negative-g-480-a6: a6), the whole name where two would clash. (The bootstrap is seeded
+    from the name: the same names give the same errors.)"""
+    short = [p.name.rsplit("-", 1)[-1] for p in points]
+    return {p.name: s if short.count(s) == 1 else p.name for p, s in zip(points, short)}
+
+
+def analyze_set(edwards, series, reference, method, names, labels=None, references=()):
+    """`edwards analyze --json --discard auto` of the series together (names: series_names)."""
+    args = [edwards, "analyze", "--json", "--discard", "auto", "--method", method,
+            "--reference", names[reference.name], "--test-area", repr(reference.test_area)]
+    for p in series:
+        args += ["--series", f"{names[p.name]}={p.taps_csv}"]
+    for name, label in (labels or {}).items():
+        args += ["--protocol", f"{names[name]}={label}"]
+    if references:
+        args += ["--references", ",".join(names[r] for r in references)]
+    out = subprocess.run(args, capture_output=True, text=True)
+    if out.returncode != 0:
+        why = out.stderr.strip() or json.loads(out.stdout or "{}").get("error", "")
+        raise RuntimeError(f"edwards analyze --method {method} (reference {reference.name}): {why}")
+    return json.loads(out.stdout)
+
+
+def extremum(group, rows, key, largest):
+    """The extremum of key over group (sorted by parameter): its index, whether it has analysed
+    points on both sides, and whether its 95 % interval is clear of both neighbours'."""
+    values = [rows[p.name][key] for p in group]
+    i = values.index(max(values) if largest else min(values))
+    ci = lambda j: rows[group[j].name][key + "_ci95"]
+    clear = (lambda j: ci(i)[0] > ci(j)[1]) if largest else (lambda j: ci(i)[1] < ci(j)[0])
+    bracketed = 0 < i < len(group) - 1
+    return i, bracketed, bracketed and clear(i - 1) and clear(i + 1)
+
+
+def finding_extremum(group, planned, rows, key, largest, what):
+    if not group:
+        return {"project": "no point analysed", "verdict": UNDECIDED}
+    i, bracketed, resolved = extremum(group, rows, key, largest)
+
+    def r(p):
+        row = rows[p.name]
+        return f"g_p = {p.parameter:g}: {with_ci(row[key], row[key + '_ci95'])}"
+
+    near = [group[j] for j in (i - 1, i + 1) if 0 <= j < len(group)]
+    text = f"{what} at {r(group[i])}; nearest analysed: {'; '.join(r(p) for p in near) or 'none'}"
+    lo, hi = min(p.parameter for p in planned), max(p.parameter for p in planned)
+    if not bracketed:
+        complete = len(group) == len(planned)
+        verdict = DISAGREES if complete else UNDECIDED
+        why = (f"at the end of the analysed range, g_p {group[0].parameter:g}–"
+               f"{group[-1].parameter:g} of {lo:g}–{hi:g}")
+    elif not resolved:
+        verdict, why = UNDECIDED, "not resolved: a neighbour's interval overlaps"
+    else:
+        inside = group[i - 1].parameter < PAPER_G_MIN < group[i + 1].parameter
+        verdict, why = (AGREES if inside else DISAGREES), "resolved"
+    return {"project": f"{text} — {why}", "verdict": verdict, "index": i, "resolved": resolved,
+            "parameter": group[i].parameter}
+
+
+def finding_rotating(group, planned, rows):
+    if not group:
+        return {"project": "no point analysed", "verdict": UNDECIDED}
+    lo, hi = group[0], group[-1]
+
+    def r(p):
+        row = rows[p.name]
+        return f"f = {p.parameter:g}: {with_ci(row['phi_mean'], row['phi_mean_ci95'])}"
+
+    text = f"{r(lo)}; {r(hi)}" if lo is not hi else r(lo)
+    ends = lo.parameter == min(p.parameter for p in planned) and \
+        hi.parameter == max(p.parameter for p in planned) and lo is not hi
+    if not ends:
+        return {"project": text + " (the sweep's ends are not both analysed)",
+                "verdict": UNDECIDED}
+    a, b = rows[lo.name], rows[hi.name]
+    ok = (abs(a["phi_mean"] - PAPER_PHI_F[0]) <= PHI_F_TOLERANCE and
+          abs(b["phi_mean"] - PAPER_PHI_F[1]) <= PHI_F_TOLERANCE and
+          a["phi_mean_ci95"][1] < b["phi_mean_ci95"][0])
+    return {"project": text, "verdict": AGREES if ok else DISAGREES}
+
+
+def finding_normality(series, rows):
+    long = [p for p in series if rows[p.name]["n"] >= PAPER_TAPS]
+    rejected = lambda p, key="normality_p": (rows[p.name][key] or 1.0) < 0.05  # null: no test
+    k_long = sum(rejected(p) for p in long)
+    short = [p for p in series if rows[p.name]["normality_p_first100"] is not None]
+    k_short = sum(rejected(p, "normality_p_first100") for p in short)
+    k_all = sum(rejected(p) for p in series)
+    text = (f"all taps kept: rejected for {k_all} of {len(series)} series "
+            f"({', '.join(str(rows[p.name]['n']) for p in series)} taps); "
+            f"of those with ≥ {PAPER_TAPS}: {k_long} of {len(long)}; first 100 taps (series "
+            f"with ≥ 150 kept): {k_short} of {len(short)}")
+    v_long = UNDECIDED if not long else (AGREES if k_long == len(long) else DISAGREES)
+    v_short = UNDECIDED if not short else (DISAGREES if more_than_chance(k_short, len(short))
+                                           else AGREES)
+    return {"project": text, "verdict": f"{PAPER_TAPS} taps: {v_long}; 100 taps: {v_short}",
+            "rejected_all": k_all, "series": len(series), "rejected_long": k_long,
+            "long": len(long), "rejected_first100": k_short, "first100": len(short)}
+
+
+def finding_linear(doc):
+    pairs, lacking = [], []
+    for s in doc["series"]:
+        if s["name"] == doc["reference"]:
+            continue
+        o = s.get("overlap")
+        if s.get("beta_rel") is None or not o:
+            lacking.append(s["name"])
+            continue
+        curved = any(w.startswith("q_curved") for w in s.get("warnings") or [])
+        z = (o["curvature"] / o["curvature_stderr"]
+             if o.get("curvature") is not None and o.get("curvature_stderr") else None)
+        pairs.append({"series": s["name"], "n": s["n"], "r2": o["r2"], "slope": o["slope"],
+                      "slope_stderr": o["slope_stderr"], "curvature_z": z, "q_curved": curved})
+    return pairs, lacking
+
+
+def series_n(doc):
+    return min((s["n"] for s in doc["series"] if s.get("n") is not None), default=0)
+
+
+def finding_references(docs):
+    out, verdicts = {}, []
+    for method, doc in docs.items():
+        checks = doc.get("reference_consistency") or []
+        out[method] = [{k: c.get(k) for k in ("reference", "method", "offset", "offset_stderr",
+                                              "chi2", "dof", "p_value", "consistent_at_5pct",
+                                              "max_deviation_series", "error")} for c in checks]
+        tested = [c for c in checks if c.get("p_value") is not None]
+        if not tested:
+            verdicts.append(f"{method}: {UNDECIDED}")
+            continue
+        rejected = any(c["p_value"] < 0.05 for c in tested)
+        verdicts.append(f"{method}: {gated(rejected, series_n(doc))}")
+    return out, "; ".join(verdicts)
+
+
+def finding_comparison(docs, what):
+    """The protocol-independence comparisons (`--protocol`) of each estimator."""
+    out, verdicts = {}, []
+    for method, doc in docs.items():
+        pi = (doc or {}).get("protocol_independence") or {}
+        comps = pi.get("comparisons") or []
+        out[method] = {"protocols": pi.get("protocols", []), "comparisons": comps}
+        if not comps:
+            verdicts.append(f"{method}: {UNDECIDED}")
+            continue
+        rejected = any(c.get("p_value") is not None and c["p_value"] < 0.05 for c in comps)
+        verdicts.append(f"{method}: {gated(rejected, series_n(doc))}")
+    if not out or not any(v["comparisons"] for v in out.values()):
+        why = next((p.get("error") for v in out.values() for p in v["protocols"]
+                    if p.get("error")), f"fewer than two {what} with two series each")
+        return out, UNDECIDED, why
+    return out, "; ".join(verdicts), None
+
+
+def stress_means(point, discard):
+    """Per component, the mean over the kept taps and its plain standard error (taps taken as
+    independent: τ_int of φ is 0.5–0.8 on these series)."""
+    out = {}
+    for k in ("sxx", "syy", "sxy"):
+        v = [float(r[k]) for r in point.rows[discard:] if r.get(k) not in (None, "")]
+        if len(v) > 1:
+            out[k] = (statistics.fmean(v), statistics.stdev(v) / math.sqrt(len(v)))
+    return out
+
+
+def finding_stress(group_of, rows, points):
+    """Pairs of points of different groups (protocol, or branch of φ̄(g_p)) whose φ̄ intervals
+    overlap: does any stress component differ by more than 1.96 combined standard errors?"""
+    means = {p.name: stress_means(p, rows[p.name]["discarded"]) for p in points}
+    pairs, k, m = [], 0, 0
+    for i, a in enumerate(points):
+        for b in points[i + 1:]:
+            if group_of[a.name] == group_of[b.name]:
+                continue
+            ca, cb = rows[a.name]["phi_mean_ci95"], rows[b.name]["phi_mean_ci95"]
+            if ca[1] < cb[0] or cb[1] < ca[0]:
+                continue
+            comps = {}
+            for c in means[a.name].keys() & means[b.name].keys():
+                (ma, ea), (mb, eb) = means[a.name][c], means[b.name][c]
+                z = (ma - mb) / math.hypot(ea, eb) if ea or eb else None
+                comps[c] = {"a": ma, "b": mb, "z": z}
+                m += z is not None
+                k += z is not None and abs(z) > 1.96
+            pairs.append({"a": a.name, "b": b.name, "components": comps})
+    if not m:
+        return pairs, means, UNDECIDED, "no two points of different groups at overlapping φ̄"
+    differ = more_than_chance(k, m)
+    n_min = min(rows[p.name]["n"] for p in points)
+    verdict = AGREES if differ else (DISAGREES if n_min >= DECIDE_TAPS else UNDECIDED)
+    return pairs, means, verdict, f"{k} of {m} component comparisons beyond 1.96 s.e."
+
+
+def findings(edwards, points, rows, min_taps, figures_dir=None, tmp=None):
+    analysed, waiting, comparison, comparison_waiting, excluded = split_points(points, rows,
+                                                                               min_taps)
+    neg = sorted([p for p in analysed if p.protocol == "negative_g"], key=lambda p: p.parameter)
+    rot = sorted([p for p in analysed if p.protocol == "rotating_g"], key=lambda p: p.parameter)
+    planned = {proto: [p for p in analysed + waiting if p.protocol == proto]
+               for proto in ("negative_g", "rotating_g")}
+    result = {"min_taps": min_taps, "decide_taps": DECIDE_TAPS, "verdict_rule": VERDICT_RULE,
+              "analysed": [p.name for p in analysed],
+              "not_analysed": [{"point": p.name, "taps": rows[p.name]["taps"],
+                                "discarded": rows[p.name]["discarded"]} for p in waiting],
+              "comparison_points": [p.name for p in comparison + comparison_waiting],
+              "excluded": [{"point": p.name, "why": why} for p, why in excluded]}
+    f = {}
+    f[1] = {"minimum": finding_extremum(neg, planned["negative_g"], rows, "phi_mean", False,
+                                        "minimum of φ̄"),
+            "peak": finding_extremum(neg, planned["negative_g"], rows, "phi_std", True,
+                                     "peak of σ_φ")}
+    f[2] = finding_rotating(rot, planned["rotating_g"], rows)
+    f[3] = finding_normality(analysed + comparison, rows)
+    f[9] = finding_halves(analysed + comparison, rows)
+    f[10] = finding_segregation(analysed + waiting + comparison + comparison_waiting)
+    result["findings"] = f
+    result["figures"] = []
+    if len(analysed) < 2:
+        result["reference"] = None
+        return result
+    reference = middle(neg or analysed, rows)
+    names = series_names(analysed)
+    result["names"] = {v: k for k, v in names.items()}
+    result["reference"] = names[reference.name]
+    # Further references: each protocol's ends in φ̄ and the other protocol's middle.
+    further = []
+    for group in (neg, rot):
+        if group:
+            by_phi = sorted(group, key=lambda p: rows[p.name]["phi_mean"])
+            further += [by_phi[0], by_phi[-1]] + ([middle(group, rows)] if reference not in group
+                                                  else [])
+    further = list(dict.fromkeys(p.name for p in further if p is not reference))
+    result["references"] = [names[n] for n in further]
+    labels = {p.name: p.protocol for p in analysed}
+    docs = {m: analyze_set(edwards, analysed, reference, m, names, labels, further)
+            for m in METHODS}
+    # The branches of φ̄(g_p), either side of a resolved minimum (the minimum itself in neither).
+    branch_docs, branches = {}, {}
+    if f[1]["minimum"].get("resolved"):
+        i = f[1]["minimum"]["index"]
+        branches = {p.name: "below the minimum" for p in neg[:i]}
+        branches.update({p.name: "above the minimum" for p in neg[i + 1:]})
+        if i >= 2 and len(neg) - i - 1 >= 2:
+            ref = neg[i - 1]
+            branch_docs = {m: analyze_set(edwards, neg[:i] + neg[i + 1:], ref, m, names,
+                                          branches) for m in METHODS}
+    pairs, lacking = finding_linear(docs["kde"])
+    n_min = series_n(docs["kde"])
+    if not pairs:
+        v4 = UNDECIDED
+    else:
+        v4 = gated(any(p["q_curved"] for p in pairs), n_min)
+    f[4] = {"pairs": pairs, "lacking_overlap": lacking, "verdict": v4}
+    f[5] = dict(zip(("checks", "verdict"), finding_references(docs)))
+    comp, verdict, why = finding_comparison(branch_docs, "branches")
+    f["6a"] = {"comparison": comp, "verdict": verdict, "why": why or (
+        None if branch_docs else "the minimum of φ̄(g_p) is not resolved, or a branch has fewer "
+        "than two points")}
+    quadron, v6, per_series = {}, [], []
+    for m, doc in docs.items():
+        q = doc.get("ideal_quadron")
+        quadron[m] = q or {"error": doc.get("ideal_quadron_error")}
+        if not q or q.get("nz_over_vg") is None:
+            v6.append(f"{m}: {UNDECIDED}")
+            continue
+        z = (q["nz_over_vg"] - PAPER_NZ_OVER_VG) / q["nz_over_vg_stderr"]
+        quadron[m]["z_paper"] = z
+        v6.append(f"{m}: {gated(abs(z) > 1.96, series_n(doc))}")
+    f["6b"] = {"quadron": quadron, "verdict": "; ".join(v6)}
+    by = {m: {s["name"]: s for s in doc["series"]} for m, doc in docs.items()}
+    lnz, sig, vz, vs = {}, {}, [], []
+    for m in METHODS:
+        zs, out = [], 0
+        for p in analysed:
+            s = by[m][names[p.name]]
+            if s.get("ln_z_rel_predicted") is not None and s.get("ln_z_rel_stderr"):
+                zs.append((s["ln_z_rel"] - s["ln_z_rel_predicted"]) / s["ln_z_rel_stderr"])
+        sd = [(s["phi_std_ci95_autocorr"], s["phi_std_predicted"]) for s in by[m].values()
+              if s.get("phi_std_predicted") is not None]
+        out = sum(not ci[0] <= pred <= ci[1] for ci, pred in sd)
+        lnz[m] = {"max_abs_z": max((abs(z) for z in zs), default=None), "series": len(zs),
+                  "beyond_1.96": sum(abs(z) > 1.96 for z in zs)}
+        sig[m] = {"outside_ci95": out, "series": len(sd)}
+        vz.append(f"{m}: " + (UNDECIDED if not zs else
+                              gated(more_than_chance(lnz[m]["beyond_1.96"], len(zs)), n_min)))
+        vs.append(f"{m}: " + (UNDECIDED if not sd else
+                              gated(more_than_chance(out, len(sd)), n_min)))
+    f["6c"] = {"ln_z": lnz, "verdict": "; ".join(vz)}
+    f["6d"] = {"sigma": sig, "verdict": "; ".join(vs)}
+    comp, verdict, why = finding_comparison(docs, "protocols")
+    f[7] = {"comparison": comp, "verdict": verdict, "why": why}
+    group_of = {p.name: branches.get(p.name, p.protocol) if p.protocol == "negative_g"
+                else p.protocol for p in analysed}
+    pairs, means, verdict, why = finding_stress(group_of, rows, analysed)
+    f[8] = {"pairs": pairs, "verdict": verdict, "why": why,
+            "means": {k: {c: {"mean": v[0], "stderr": v[1]} for c, v in m.items()}
+                      for k, m in means.items()}}
+    result["series"] = [{"point": p.name, "series": names[p.name], "protocol": p.protocol,
+                         "parameter": p.parameter, "n": rows[p.name]["n"],
+                         "phi_mean": rows[p.name]["phi_mean"],
+                         **{f"{k}_{m}": by[m][names[p.name]].get(k) for m in METHODS for k in
+                            ("beta", "beta_rel", "beta_rel_stderr", "phi_mean_predicted",
+                             "phi_std_predicted", "ln_z_rel", "ln_z_rel_stderr",
+                             "ln_z_rel_predicted")}}
+                        for p in analysed]
+    if figures_dir:
+        result["figures"] = draw_figures(edwards, figures_dir, analysed, rows, reference, names,
+                                         tmp)
+    return result
+
+
+def finding_halves(series, rows):
+    vals = [(p, rows[p.name]["halves_mean_rel"], rows[p.name]["halves_std_ratio"])
+            for p in series]
+    if not vals:
+        return {"project": "no point analysed", "verdict": UNDECIDED}
+    within = [abs(d) <= 1e-4 and abs(r - 1) <= 0.01 for _, d, r in vals]
+    long = [w for (p, _, _), w in zip(vals, within) if rows[p.name]["n"] >= PAPER_TAPS]
+    ds, rs = [d for _, d, _ in vals], [r for _, _, r in vals]
+    text = (f"Δφ̄/φ̄ {100 * min(ds):+.3f} … {100 * max(ds):+.3f} %, σ ratio to √2 "
+            f"{min(rs):.3f} … {max(rs):.3f}; both within the paper's tolerances at "
+            f"{sum(within)} of {len(vals)} points, {sum(long)} of {len(long)} with ≥ "
+            f"{PAPER_TAPS} taps")
+    verdict = UNDECIDED if not long else (AGREES if all(long) else DISAGREES)
+    return {"project": text, "verdict": verdict}
+
+
+def finding_segregation(points):
+    on = [p.name for p in points if (p.scene.get("measure") or {}).get("segregation")]
+    if on:
+        return {"project": f"measured at {', '.join(on)}; not summarised here",
+                "verdict": UNDECIDED}
+    return {"project": "not measured: `measure.segregation` is false in every scene; a point's "
+            "last configuration is its folder's checkpoint.bin, which `edwards snapshot` does not "
+            "read (it takes a SCENE.json as placed or a RUN.sqlite's last checkpoint), and a "
+            "profile from a .vtp would be a second implementation of the engine's "
+            "measure_segregation", "verdict": UNDECIDED}
+
+
+PARAMETER_LABELS = {"negative_g": "pulse acceleration (m/s²)",
+                    "rotating_g": "rotation frequency (Hz)"}
+SET_FIGURES = ("q_v", "beta_phi", "ln_z", "sigma_phi", "stress")
+
+
+def draw_figures(edwards, out, analysed, rows, reference, names, tmp):
+    """`edwards plot` of the kept taps (each point's MSER-5 transient cut off, so the plot's
+    analysis, without --discard, is the findings'); phi_parameter once per sweep (the plot
+    takes one parameter label). Returns the paths written, PNGs first."""
+    os.makedirs(out, exist_ok=True)
+    csvs = {p.name: kept_taps_csv(p, rows[p.name]["discarded"], None, tmp, "kept")
+            for p in analysed}
+
+    def plot(series, ref, figures, to, extra=()):
+        args = [edwards, "plot", "--reference", names[ref.name], "--test-area",
+                repr(ref.test_area), "--figures", ",".join(figures), "--out", to, *extra]
+        for p in series:
+            args += ["--series", f"{names[p.name]}={csvs[p.name]}"]
+        return run(args).split()
+
+    written = []
+    if len(analysed) >= 2:
+        written += plot(analysed, reference, SET_FIGURES, out)
+    for proto, label in PARAMETER_LABELS.items():
+        group = [p for p in analysed if p.protocol == proto]
+        if not group:
+            continue
+        to = os.path.join(tmp, "figures-" + proto)
+        extra = ["--parameter-label", label]
+        for p in group:
+            extra += ["--parameter", f"{names[p.name]}={p.parameter!r}"]
+        for path in plot(group, middle(group, rows), ("phi_parameter",), to, extra):
+            name, ext = os.path.splitext(os.path.basename(path))
+            target = os.path.join(out, f"{name}-{proto}{ext}")
+            with open(path, "rb") as src, open(target, "wb") as dst:
+                dst.write(src.read())
+            written.append(target)
+    order = ["phi_parameter", *SET_FIGURES]
+    return sorted(written, key=lambda p: (not p.endswith(".png"),
+                                          order.index(os.path.basename(p).split("-")[0]
+                                                      .split(".")[0]), p))
+
+
+def clean(x):
+    """JSON without NaN: a value that does not exist is null."""
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {k: clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [clean(v) for v in x]
+    return x
+
+
+def md_cell(text):
+    return str(text).replace("|", "\\|")
+
+
+def findings_markdown(res, rows, figures, docs_dir):
+    f = res["findings"]
+    print("Generated by `scripts/paper_study.py findings --markdown` from the committed point "
+          "folders: every β, ln Z, fit and p-value is `edwards analyze --json --discard auto` of "
+          "the analysed points together (both estimators: `--method kde`, the paper's, and "
+          "`logistic`), φ̄ and σ_φ per point and the halves are the report's, the stress means "
+          "the CSV columns'.")
+    print()
+    na = ", ".join(f"{w['point']} ({w['taps']} taps, {w['discarded']} dropped)"
+                   for w in res["not_analysed"]) or "none"
+    print(f"- Analysed (≥ {res['min_taps']} taps after the MSER-5 transient): "
+          f"{', '.join(res['analysed']) or 'none'}.")
+    print(f"- Not analysed yet: {na}.")
+    if res["comparison_points"]:
+        print(f"- Comparison points only (another test area, so another V_g: left out of the β "
+              f"analysis; φ̄ and σ_φ in the report): {', '.join(res['comparison_points'])}.")
+    if res["excluded"]:
+        print("- Left out of the sweep findings (other runs of the same parameters): " +
+              "; ".join(f"{e['point']}: {e['why']}" for e in res["excluded"]) + ".")
+    if res.get("reference"):
+        print("- Series are named by the last part of the point's name (a6: negative-g-480-a6).")
+        print(f"- Reference: {res['reference']}, the negative-g point of median φ̄ (the middle "
+              f"of the V range, so it overlaps the most others); further references "
+              f"(finding 5): {', '.join(res['references']) or 'none'} (each protocol's ends in "
+              f"φ̄ and the other protocol's middle).")
+    print()
+    print("| # | finding | the project | the paper | verdict |")
+    print("|---|---|---|---|---|")
+
+    def row(n, what, project, paper, verdict):
+        print(f"| {n} | {what} | {md_cell(project)} | {paper} | {verdict} |")
+
+    def missing(key):
+        return key not in f
+
+    none = "needs two analysed points"
+    row(1, "φ̄(g_p), negative g", f[1]["minimum"]["project"], f"minimum near g_p = "
+        f"{PAPER_G_MIN:g} m/s²", f[1]["minimum"]["verdict"])
+    row(1, "σ_φ(g_p), negative g", f[1]["peak"]["project"], "peak at the minimum of φ̄",
+        f[1]["peak"]["verdict"])
+    row(2, "φ̄(f), rotating g", f[2]["project"], f"about {PAPER_PHI_F[0]} at low f → about "
+        f"{PAPER_PHI_F[1]} at high f", f[2]["verdict"])
+    row(3, "normality (χ², 5 %)", f[3]["project"], f"rejected for every {PAPER_TAPS}-tap series, "
+        "not for 100-tap series", f[3]["verdict"])
+    if missing(4):
+        for n, what in ((4, "Q linear in V"), (5, "β from other references"),
+                        ("6", "β(φ̄), ideal quadron, ln Z, σ_φ(φ̄)"),
+                        (7, "protocol independence"),
+                        (8, "stress against φ̄")):
+            row(n, what, none, "", UNDECIDED)
+    else:
+        p4 = f[4]["pairs"]
+        curved = [p["series"] for p in p4 if p["q_curved"]]
+        r2 = [p["r2"] for p in p4 if p["r2"] is not None]
+        text = (f"{len(p4)} pairs against {res['reference']}: r² {min(r2):.3f} … {max(r2):.3f}, "
+                f"curved (> 3 s.e.): {', '.join(curved) or 'none'}" if p4 else "no pair")
+        text += f"; no overlap: {', '.join(f[4]['lacking_overlap']) or 'none'}"
+        row(4, "Q linear in V = V_g/φ (kde)", text, "linear for every pair with enough overlap",
+            f[4]["verdict"])
+        parts = []
+        for m, checks in f[5]["checks"].items():
+            for c in checks:
+                if c.get("p_value") is None:
+                    parts.append(f"{m}, {c['reference']}: {c.get('error') or 'no test'}")
+                else:
+                    parts.append(f"{c['method']}, {c['reference']}: offset "
+                                 f"{pm(c['offset'], c['offset_stderr'])} m⁻², p = "
+                                 f"{c['p_value']:.2f}")
+        row(5, "β from other references (`--references`)", "; ".join(parts) or "no further "
+            "reference", "differ by a constant only", f[5]["verdict"])
+        row("6a", "β(φ̄) of both branches on one curve", comparison_text(f["6a"]), "one curve",
+            f["6a"]["verdict"])
+        parts = []
+        for m, q in f["6b"]["quadron"].items():
+            if q.get("nz_over_vg") is None:
+                parts.append(f"{m}: {q.get('error') or 'no fit'}")
+            else:
+                parts.append(f"{m}: {pm(q['nz_over_vg'], q['nz_over_vg_stderr'], 1)} m⁻² "
+                             f"({q['z_paper']:+.1f} s.e. from the paper's), β0 = "
+                             f"{pm(q['beta0'], q['beta0_stderr'])} m⁻², χ² = {q['chi2']:.2f} "
+                             f"for {q['dof']} dof")
+        row("6b", "ideal-quadron fit N z̄/V_g", "; ".join(parts), f"{PAPER_NZ_OVER_VG} m⁻²",
+            f["6b"]["verdict"])
+        row("6c", "ln Z measured against predicted", "; ".join(
+            f"{m}: max |Δ| = {pm(v['max_abs_z'], None, 2)} s.e., {v['beyond_1.96']} of "
+            f"{v['series']} beyond 1.96" for m, v in f["6c"]["ln_z"].items()),
+            "agree with the ideal quadron", f["6c"]["verdict"])
+        row("6d", "σ_φ(φ̄) measured against predicted", "; ".join(
+            f"{m}: predicted outside the measured 95 % CI at {v['outside_ci95']} of "
+            f"{v['series']}" for m, v in f["6d"]["sigma"].items()),
+            "agree with the ideal quadron", f["6d"]["verdict"])
+        row(7, "protocol independence (`--protocol`)", comparison_text(f[7]),
+            "one β(φ̄) for both protocols", f[7]["verdict"])
+        row(8, "stress against φ̄", f[8]["why"], "not a unique function of φ̄", f[8]["verdict"])
+    row(9, "halves (left/right column)", f[9]["project"], "Δφ̄ within 0.01 %, σ ratio within "
+        "1 % of √2", f[9]["verdict"])
+    row(10, "segregation", f[10]["project"], "checked by cumulative counts", f[10]["verdict"])
+    print()
+    print("Rules. " + res["verdict_rule"] + " (1) The extremum over the analysed points of the "
+          "sweep, resolved when it has analysed points on both sides and its 95 % interval "
+          "(autocorrelation-corrected) is clear of both neighbours'; then agrees when "
+          f"{PAPER_G_MIN:g} lies strictly between the neighbours' g_p; at the end of the "
+          "analysed range it is decided only when the sweep is complete. (2) Both ends of the "
+          f"planned f range analysed; agrees when each φ̄ is within {PHI_F_TOLERANCE} of the "
+          "paper's and the low-f interval lies below the high-f one. (3) Agrees when every "
+          f"series with ≥ {PAPER_TAPS} taps kept is rejected, and the first-100 rejections are "
+          "no more than chance. (4) `edwards analyze`'s q_curved (|curvature| > 3 s.e.). (5) Each "
+          "further reference's χ² test that the β differences are one constant (p < 5 % "
+          "rejects; the estimator is kde or the pairwise logistic). (6a, 7) The "
+          "protocol-independence comparison of one quadron fit per label (branch or protocol), "
+          "p < 5 % rejects. (6b) |N z̄/V_g − 556.51| > 1.96 s.e. rejects. (6c) ln Z_rel against "
+          "the fit's prediction in units of ln Z_rel's error; (6d) the predicted σ_φ against the "
+          "measured 95 % interval. (8) Pairs of points of different protocols or branches whose "
+          "φ̄ intervals overlap; each stress component's means (plain standard errors, taps as "
+          "independent) by z; agrees when more differ at 1.96 than chance explains. (9) Decided "
+          f"at points with ≥ {PAPER_TAPS} taps: all within both tolerances.")
+    if "series" in res:
+        print()
+        print("Per series (kde / logistic; β = β_rel + β0 in m⁻²; predictions of each "
+              "estimator's quadron fit):")
+        print()
+        pairs = {p["series"]: p for p in f[4]["pairs"]}
+        print("| series | n | φ̄ | Q: r², curvature / s.e. (kde) | β kde | β logistic | φ̄ "
+              "predicted | σ_φ (95 % CI) | σ_φ predicted | ln Z_rel kde | ln Z_rel predicted "
+              "(kde) |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
+        for s in res["series"]:
+            r, q = rows[s["point"]], pairs.get(s["series"])
+            qtext = "reference" if s["series"] == res["reference"] else (
+                f"{q['r2']:.3f}, {pm(q['curvature_z'], None, 1)}" if q else "no overlap")
+            print(f"| {s['series']} | {s['n']} | {s['phi_mean']:.5f} | {qtext} | "
+                  f"{pm(s['beta_kde'], s['beta_rel_stderr_kde'])} | "
+                  f"{pm(s['beta_logistic'], s['beta_rel_stderr_logistic'])} | "
+                  f"{pm(s['phi_mean_predicted_kde'], None, 5)} / "
+                  f"{pm(s['phi_mean_predicted_logistic'], None, 5)} | "
+                  f"{with_ci(r['phi_std'], r['phi_std_ci95'])} | "
+                  f"{pm(s['phi_std_predicted_kde'], None, 5)} / "
+                  f"{pm(s['phi_std_predicted_logistic'], None, 5)} | "
+                  f"{pm(s['ln_z_rel_kde'], s['ln_z_rel_stderr_kde'], 1)} | "
+                  f"{pm(s['ln_z_rel_predicted_kde'], None, 1)} |")
+        print()
+        print("β errors are β_rel's (the bootstrap's; the reference's is 0, β0's error is the "
+              "fit's, in 6b).")
+    if figures:
+        print()
+        for path in figures:
+            if path.endswith(".png"):
+                name = os.path.splitext(os.path.basename(path))[0]
+                print(f"![{name}]({os.path.relpath(path, docs_dir)})")
+
+
+def comparison_text(c):
+    if c.get("why"):
+        return c["why"]
+    parts = []
+    for m, v in c["comparison"].items():
+        if not v["comparisons"]:
+            parts.append(f"{m}: " + next((p["error"] for p in v["protocols"] if p.get("error")),
+                                         "no comparison"))
+        for k in v["comparisons"]:
+            a, b = k.get("a"), k.get("b")
+            parts.append(f"{m}: {a} vs {b}: p = {pm(k.get('p_value'), None, 3)}, Mahalanobis "
+                         f"{pm(k.get('mahalanobis'), None, 2)}, z(N z̄/V_g) "
+                         f"{pm(k.get('z_nz_over_vg'), None, 1)}, z(β0) "
+                         f"{pm(k.get('z_beta0'), None, 1)}, max curve z "
+                         f"{pm(k.get('curve_max_z'), None, 1)}")
+    return "; ".join(parts)
+
+
+def load_points(directory, edwards):
+    points_dir = os.path.join(directory, "points")
+    if not os.path.isdir(points_dir):
+        raise RuntimeError(f"{directory}: no points/ folder (a campaign folder, docs/campaign.md)")
+    folders = sorted(os.path.join(points_dir, n) for n in os.listdir(points_dir)
+                     if os.path.exists(os.path.join(points_dir, n, "taps.csv")))
+    points = []
+    for folder in folders:
+        try:
+            points.append(Point(folder, edwards))
+        except (OSError, ValueError, KeyError) as e:  # a missing or broken scene or job file
+            raise RuntimeError(f"point {os.path.basename(folder)}: {type(e).__name__}: {e}")
+    points.sort(key=lambda p: (p.protocol, p.width or 0, p.parameter or 0, p.name))
+    return points
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     r = sub.add_parser("report", help="the per-point table and the time-step checks")
-    r.add_argument("dir", nargs="?", default=os.path.join(ROOT, "data", "paper-study"))
-    r.add_argument("--edwards", default=os.path.join(ROOT, "build", "bin", "edwards"))
-    r.add_argument("--markdown", action="store_true")
     r.add_argument("--min-taps", type=int, default=60,
                    help="points with fewer taps are left out (default 60)")
+    f = sub.add_parser("findings", help="the paper's findings against the project's numbers")
+    f.add_argument("--min-taps", type=int, default=100,
+                   help="points with fewer taps after the transient are listed as not analysed "
+                        "yet (default 100, at least edwards analyze's 50)")
+    f.add_argument("--json", metavar="FILE", help="also write the findings as JSON to FILE")
+    f.add_argument("--figures", metavar="OUTDIR",
+                   help="draw the figures there with edwards plot (PNG, SVG, JSON)")
+    for s in (r, f):
+        s.add_argument("dir", nargs="?", default=os.path.join(ROOT, "data", "paper-study"))
+        s.add_argument("--edwards", default=os.path.join(ROOT, "build", "bin", "edwards"))
+        s.add_argument("--markdown", action="store_true")
     args = parser.parse_args()
-    points_dir = os.path.join(args.dir, "points")
-    folders = sorted(os.path.join(points_dir, n) for n in os.listdir(points_dir)
-                     if os.path.exists(os.path.join(points_dir, n, "taps.csv")))
-    points = [Point(f, args.edwards) for f in folders]
-    points = [p for p in points if len(p.rows) >= args.min_taps]
-    points.sort(key=lambda p: (p.protocol, p.width or 0, p.parameter or 0, p.name))
+    if args.command == "findings" and args.min_taps < 50:
+        parser.error("--min-taps: edwards analyze needs at least 50 taps")
+    points = load_points(args.dir, args.edwards)
+    if args.command == "report":
+        points = [p for p in points if len(p.rows) >= args.min_taps]
     with tempfile.TemporaryDirectory() as tmp:
-        rows = [point_row(args.edwards, p, tmp) for p in points]
+        rows = []
+        for p in points:
+            try:
+                rows.append(point_row(args.edwards, p, tmp))
+            except (ValueError, KeyError) as e:  # a bad or missing column of taps.csv
+                raise RuntimeError(f"point {p.name} ({p.taps_csv}): {type(e).__name__}: {e}")
+        if args.command == "findings":
+            by_name = {r["point"]: r for r in rows}
+            res = clean(findings(args.edwards, points, by_name, args.min_taps, args.figures,
+                                 tmp))
+            if args.json:
+                with open(args.json, "w") as out:
+                    json.dump(res, out, indent=1, allow_nan=False)
+                    out.write("\n")
+            if args.markdown:
+                findings_markdown(res, by_name, res["figures"], os.path.join(ROOT, "docs"))
+            elif not args.json:
+                json.dump(res, sys.stdout, indent=1, allow_nan=False)
+                print()
+            return 0
     checks = time_step_checks(args.edwards, points)
     if args.markdown:
         markdown(rows, checks)

@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# scripts/paper_study.py findings on committed job folders (copied; some scenes edited to give
+# three points per protocol, so the numbers are not physics): every finding has its row, a point
+# below --min-taps is listed as not analysed, pilots and -dtX twins are left out, the β, fit and
+# protocol p-value are those of a direct `edwards analyze` of the same series, the figures exist.
+# Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
+set -euo pipefail
+BIN="$1"
+SRC="$2"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+T="$SRC/data/timestep-study/points"
+P="$TMP/study/points"
+mkdir -p "$P"
+cp -r "$T/negative-g-a10-verlet-5e-05" "$P/negative-g-a10"
+cp -r "$T/negative-g-a20-verlet-5e-05" "$P/negative-g-a20"
+cp -r "$T/negative-g-a10-gear6-5e-06" "$P/negative-g-a15"
+cp -r "$T/rotating-g-f0p5-verlet-5e-05" "$P/rotating-g-f0p5"
+cp -r "$T/rotating-g-f1p5-verlet-5e-05" "$P/rotating-g-f1p5"
+cp -r "$T/rotating-g-f0p5-gear6-1e-05" "$P/rotating-g-f1"
+cp -r "$T/rotating-g-f0p5-gear6-5e-06" "$P/rotating-g-f2"  # 90 taps: below --min-taps
+cp -r "$T/negative-g-a10-gear6-1e-05" "$P/pilot-negative-g-a10"
+cp -r "$T/negative-g-a20-gear6-1e-05" "$P/negative-g-a20-dt1e-05"
+cp -r "$SRC/data/paper-study/points/negative-g-280-a20" "$P/"  # another test area, no taps
+python3 - "$P" <<'PY'
+import json, sys
+def edit(point, key, value):
+    path = f"{sys.argv[1]}/{point}/scene.json"
+    s = json.load(open(path))
+    s["protocol"][key] = value
+    json.dump(s, open(path, "w"))
+edit("negative-g-a15", "pulse_accel", 15)
+edit("rotating-g-f1", "frequency", 1.0)
+edit("rotating-g-f2", "frequency", 2.0)
+PY
+
+python3 "$SRC/scripts/paper_study.py" findings "$TMP/study" --edwards "$BIN/edwards" \
+  --json "$TMP/f.json" --figures "$TMP/fig" --markdown > "$TMP/f.md" 2> "$TMP/err" ||
+  fail "findings failed: $(cat "$TMP/err")"
+for n in 1 2 3 4 5 6a 6b 6c 6d 7 8 9 10; do
+  grep -q "^| $n | " "$TMP/f.md" || fail "markdown: no row for finding $n"
+done
+grep -q "^- Not analysed yet: .*rotating-g-f2 (90 taps" "$TMP/f.md" ||
+  fail "markdown: rotating-g-f2 not listed as not analysed: $(grep 'Not analysed' "$TMP/f.md")"
+for f in phi_parameter-negative_g phi_parameter-rotating_g q_v beta_phi ln_z sigma_phi stress; do
+  for ext in png svg json; do
+    [ -s "$TMP/fig/$f.$ext" ] || fail "figure $f.$ext missing"
+  done
+  grep -q "^!\[$f\](.*$f.png)" "$TMP/f.md" || fail "markdown does not embed $f.png"
+done
+python3 - "$TMP/f.json" "$BIN/edwards" "$P" <<'PY' || fail "findings JSON: $(head -c 600 "$TMP/f.json")"
+import json, subprocess, sys
+def no_nan(x):
+    raise AssertionError(f"{x} in the JSON")
+d = json.load(open(sys.argv[1]), parse_constant=no_nan)
+ex = {e["point"] for e in d["excluded"]}
+assert ex == {"pilot-negative-g-a10", "negative-g-a20-dt1e-05"}, ex
+assert d["comparison_points"] == ["negative-g-280-a20"], d["comparison_points"]
+assert [w["point"] for w in d["not_analysed"]] == ["rotating-g-f2"], d["not_analysed"]
+analysed = ["negative-g-a10", "negative-g-a15", "negative-g-a20", "rotating-g-f0p5",
+            "rotating-g-f1", "rotating-g-f1p5"]
+assert sorted(d["analysed"]) == analysed, d["analysed"]
+f = d["findings"]
+assert set(f) >= {"1", "2", "3", "4", "5", "6a", "6b", "6c", "6d", "7", "8", "9", "10"}, f.keys()
+assert all("verdict" in v for k, v in f.items() if k != "1"), f
+# The same series under the same names through edwards analyze directly: equal numbers.
+names = {v: k for k, v in d["names"].items()}
+args = [sys.argv[2], "analyze", "--json", "--discard", "auto", "--reference", d["reference"],
+        "--test-area", repr(0.016384)]
+for p in analysed:
+    label = "negative_g" if p.startswith("negative") else "rotating_g"
+    args += ["--series", f"{names[p]}={sys.argv[3]}/{p}/taps.csv", "--protocol",
+             f"{names[p]}={label}"]
+compared = False
+for method in ("kde", "logistic"):
+    out = subprocess.run(args + ["--method", method], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    a = json.loads(out.stdout)
+    by = {s["name"]: s for s in a["series"]}
+    for s in d["series"]:
+        assert s[f"beta_{method}"] == by[s["series"]]["beta"], (method, s, by[s["series"]])
+        assert s["phi_mean"] == by[s["series"]]["phi_mean"], s
+    q = f["6b"]["quadron"][method]
+    assert q["nz_over_vg"] == a["ideal_quadron"]["nz_over_vg"], (q, a["ideal_quadron"])
+    c = a["protocol_independence"]["comparisons"]
+    k = f["7"]["comparison"][method]["comparisons"]
+    assert k == c and all(0 <= x["p_value"] <= 1 for x in c), (k, c)
+    compared = compared or bool(c)
+assert compared, "no protocol comparison by either estimator"
+# The figures' analysis is the findings' (kept taps, same names).
+b = json.load(open(f"{sys.argv[1].rsplit('/', 1)[0]}/fig/beta_phi.json"))
+kde = {s["series"]: s["beta_kde"] for s in d["series"]}
+assert {s["name"]: s["beta"] for s in b["series"]} == kde, (b["series"], kde)
+PY
+echo "paper_study_findings: ok"
