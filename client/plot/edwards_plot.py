@@ -494,8 +494,8 @@ def fig_stress(ctx):
                         marker=marker, linestyle="none", label=rf"$\sigma_{{{k[1:]}}}$")
     if not found:
         raise PlotError("no series has stress columns (measure.stress)")
-    axes[0].set_ylabel("normal stress (N/m)")
-    axes[1].set_ylabel("shear stress (N/m)")
+    axes[0].set_ylabel("normal stress S (N·m)")  # extensive: Σ (s − x) f
+    axes[1].set_ylabel("shear stress S (N·m)")
     axes[1].set_xlabel(r"mean volume fraction $\bar\varphi$")
     for ax in axes:
         ax.legend(loc="best", title="test square, mean ± s.e.", title_fontsize=6)
