@@ -751,7 +751,8 @@ def findings_markdown(res, rows, figures, docs_dir):
                 parts.append(f"{m}: {pm(q['nz_over_vg'], q['nz_over_vg_stderr'], 1)} m⁻² "
                              f"({q['z_paper']:+.1f} s.e. from the paper's), β0 = "
                              f"{pm(q['beta0'], q['beta0_stderr'])} m⁻², χ² = {q['chi2']:.2f} "
-                             f"for {q['dof']} dof")
+                             f"for {q['dof']} dof, residual rms of 1/φ̄ "
+                             f"{pm(q.get('residual_rms'), None, 5)}")
         row("6b", "ideal-quadron fit N z̄/V_g", "; ".join(parts), f"{PAPER_NZ_OVER_VG} m⁻²",
             f["6b"]["verdict"])
         row("6c", "ln Z measured against predicted", "; ".join(
