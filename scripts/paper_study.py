@@ -494,11 +494,11 @@ def findings(edwards, points, rows, min_taps, figures_dir=None, tmp=None):
     if len(analysed) < 2:
         result["reference"] = None
         return result
-    reference = middle(neg or analysed, rows)
+    reference = middle(analysed, rows)  # the middle of the V range: it overlaps the most others
     names = series_names(analysed)
     result["names"] = {v: k for k, v in names.items()}
     result["reference"] = names[reference.name]
-    # Further references: each protocol's ends in φ̄ and the other protocol's middle.
+    # Further references: each protocol's ends in φ̄ and the middle of the other protocol.
     further = []
     for group in (neg, rot):
         if group:
@@ -692,7 +692,7 @@ def findings_markdown(res, rows, figures, docs_dir):
               "; ".join(f"{e['point']}: {e['why']}" for e in res["excluded"]) + ".")
     if res.get("reference"):
         print("- Series are named by the last part of the point's name (a6: negative-g-480-a6).")
-        print(f"- Reference: {res['reference']}, the negative-g point of median φ̄ (the middle "
+        print(f"- Reference: {res['reference']}, the point of median φ̄ (the middle "
               f"of the V range, so it overlaps the most others); further references "
               f"(finding 5): {', '.join(res['references']) or 'none'} (each protocol's ends in "
               f"φ̄ and the other protocol's middle).")
