@@ -817,6 +817,11 @@ def findings_markdown(res, rows, figures, docs_dir):
               "fit's, in 6b).")
     if figures:
         print()
+        names = {os.path.basename(p) for p in figures}
+        for proto in PARAMETER_LABELS:
+            if f"phi_parameter-{proto}.png" not in names:
+                print(f"(No phi_parameter-{proto}: no {proto} point analysed.)")
+                print()
         for path in figures:
             if path.endswith(".png"):
                 name = os.path.splitext(os.path.basename(path))[0]
