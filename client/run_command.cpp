@@ -1,13 +1,16 @@
 // `edwards run SCENE` and `edwards run --resume RUN.sqlite`: runs a scene locally;
-// `edwards snapshot`: writes a configuration as VTK PolyData.
+// `edwards snapshot`: writes a configuration as VTK PolyData and its segregation profile.
 #include "client/run_command.h"
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -26,7 +29,9 @@
 #include "engine/experiment/trace.h"
 #include "engine/experiment/vtk_snapshot.h"
 #include "engine/version.h"
+#include "server/job_folder.h"
 #include "storage/run_file.h"
+#include "storage/segregation_json.h"
 
 namespace edwards::cli {
 
@@ -304,27 +309,63 @@ namespace {
 struct SnapshotArgs {
   std::string input;
   std::string out_path;
+  std::string segregation_path;
 };
 
-// The configuration of a scene as placed, or of a run file's last checkpoint.
+// What a snapshot was taken of: printed, and kept in the segregation document.
+struct SnapshotSource {
+  std::string what;  // "as placed", "after tap 150"
+  std::optional<std::int32_t> taps_done;
+};
+
+void write_outputs(const World& world, const SnapshotArgs& args, const SnapshotSource& source) {
+  if (!args.out_path.empty()) {
+    write_vtk_snapshot(world, args.out_path);
+    std::printf("wrote %s: %d grains %s (t = %.6f s)\n", args.out_path.c_str(), world.body_count(),
+                source.what.c_str(), world.time());
+  }
+  if (!args.segregation_path.empty()) {
+    nlohmann::json doc = segregation_to_json(measure_segregation(world));
+    doc["time"] = world.time();
+    doc["taps_done"] = source.taps_done ? nlohmann::json(*source.taps_done) : nlohmann::json();
+    std::ofstream f(args.segregation_path);
+    f << doc.dump() << "\n";
+    if (!f) throw std::runtime_error("cannot write " + args.segregation_path);
+    std::printf("wrote %s: segregation profile %s\n", args.segregation_path.c_str(),
+                source.what.c_str());
+  }
+}
+
+// The configuration of a scene as placed, of a run file's last checkpoint, or of a job
+// folder's checkpoint (edwards export; docs/campaign.md).
 int snapshot(const SnapshotArgs& args) {
   try {
     const bool is_run =
         args.input.size() > 7 && args.input.compare(args.input.size() - 7, 7, ".sqlite") == 0;
+    auto restored = [&](Run& run, std::span<const StoredCheckpoint> newest_first) {
+      const Resumption r = run.restore_newest(newest_first);
+      if (!r.checkpoint_tap) throw std::runtime_error(args.input + ": no checkpoint to restore");
+      write_outputs(run.world(), args,
+                    {"after tap " + std::to_string(*r.checkpoint_tap), r.checkpoint_tap});
+      return 0;
+    };
     if (is_run) {
       RunFile run_file = RunFile::open(args.input);
       Run run(parse_scene(run_file.scene()));
-      run.restore_newest(run_file.checkpoints());
-      const World& world = run.world();
-      write_vtk_snapshot(world, args.out_path);
-      std::printf("wrote %s: %d grains at t = %.6f s\n", args.out_path.c_str(), world.body_count(),
-                  world.time());
-      return 0;
+      return restored(run, run_file.checkpoints());
+    }
+    if (std::filesystem::is_directory(args.input)) {
+      const server::ImportedJob job = server::read_job_folder(args.input);
+      std::vector<StoredCheckpoint> newest_first;
+      for (const auto& [tap, blob] : job.checkpoints) newest_first.push_back({tap, blob});
+      std::sort(newest_first.begin(), newest_first.end(),
+                [](const StoredCheckpoint& a, const StoredCheckpoint& b) { return a.tap > b.tap; });
+      Run run(parse_scene(nlohmann::json::parse(job.job.scene_json)));
+      return restored(run, newest_first);
     }
     const Scene scene = load_scene_file(args.input);
     const World world = build_world(scene);
-    write_vtk_snapshot(world, args.out_path);
-    std::printf("wrote %s: %d grains as placed\n", args.out_path.c_str(), world.body_count());
+    write_outputs(world, args, {"as placed", std::nullopt});
     return 0;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "edwards: invalid scene %s: %s\n", args.input.c_str(), e.what());
@@ -371,11 +412,18 @@ void add_run_command(CLI::App& app) {
   auto snap = std::make_shared<SnapshotArgs>();
   CLI::App* s = app.add_subcommand(
       "snapshot",
-      "Write a configuration as VTK PolyData (.vtp): a scene as placed, or the last "
-      "checkpoint of a run file");
-  s->add_option("input", snap->input, "SCENE.json or RUN.sqlite")->required();
-  s->add_option("--out", snap->out_path, "Output .vtp file")->required();
-  s->callback([snap]() { throw CLI::RuntimeError(snapshot(*snap)); });
+      "Write a configuration as VTK PolyData (.vtp) and/or its segregation profile (JSON): a "
+      "scene as placed, the last checkpoint of a run file, or a job folder's checkpoint");
+  s->add_option("input", snap->input, "SCENE.json, RUN.sqlite or a job folder (edwards export)")
+      ->required();
+  auto* vtp = s->add_option("--out", snap->out_path, "Output .vtp file");
+  auto* seg = s->add_option("--segregation", snap->segregation_path,
+                            "Output JSON: cumulative small and large grains below each height "
+                            "(heights, small_below, large_below; time, taps_done)");
+  s->callback([snap, vtp, seg]() {
+    if (vtp->count() == 0 && seg->count() == 0) throw CLI::RequiredError("--out or --segregation");
+    throw CLI::RuntimeError(snapshot(*snap));
+  });
 }
 
 }  // namespace edwards::cli

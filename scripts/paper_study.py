@@ -488,7 +488,7 @@ def findings(edwards, points, rows, min_taps, figures_dir=None, tmp=None):
     f[2] = finding_rotating(rot, planned["rotating_g"], rows)
     f[3] = finding_normality(analysed + comparison, rows)
     f[9] = finding_halves(analysed + comparison, rows)
-    f[10] = finding_segregation(analysed + waiting + comparison + comparison_waiting)
+    f[10] = finding_segregation(edwards, analysed + comparison, rows, tmp)
     result["findings"] = f
     result["figures"] = []
     if len(analysed) < 2:
@@ -601,16 +601,87 @@ def finding_halves(series, rows):
     return {"project": text, "verdict": verdict}
 
 
-def finding_segregation(points):
-    on = [p.name for p in points if (p.scene.get("measure") or {}).get("segregation")]
-    if on:
-        return {"project": f"measured at {', '.join(on)}; not summarised here",
-                "verdict": UNDECIDED}
-    return {"project": "not measured: `measure.segregation` is false in every scene; a point's "
-            "last configuration is its folder's checkpoint.bin, which `edwards snapshot` does not "
-            "read (it takes a SCENE.json as placed or a RUN.sqlite's last checkpoint), and a "
-            "profile from a .vtp would be a second implementation of the engine's "
-            "measure_segregation", "verdict": UNDECIDED}
+def chi2_sf(x, dof):
+    """P(χ²_dof ≥ x): the regularised upper incomplete gamma Q(dof/2, x/2) (series below a + 1,
+    continued fraction above; Numerical Recipes' gammq)."""
+    a, y = dof / 2.0, x / 2.0
+    if y <= 0:
+        return 1.0
+    log_front = a * math.log(y) - y - math.lgamma(a)
+    if y < a + 1:
+        term = total = 1.0 / a
+        for k in range(1, 1000):
+            term *= y / (a + k)
+            total += term
+            if abs(term) < abs(total) * 1e-15:
+                break
+        return 1.0 - total * math.exp(log_front)
+    b, c, d = y + 1 - a, 1e300, 1.0 / (y + 1 - a)
+    h = d
+    for k in range(1, 1000):
+        an = -k * (k - a)
+        b += 2
+        d = 1.0 / (an * d + b)
+        c = b + an / c
+        h *= d * c
+        if abs(d * c - 1) < 1e-15:
+            break
+    return h * math.exp(log_front)
+
+
+SEGREGATION_BIN = 3  # heights (largest diameters) per bin of the homogeneity test
+
+
+def segregation_test(d):
+    """χ² homogeneity of the small grains' share over height bins of the pile's interior: the
+    profile's bins of SEGREGATION_BIN largest diameters, leaving out the lowest and the highest
+    diameter (the floor and the surface, where centroid heights differ by size for geometric
+    reasons: a small grain's centroid sits lower on the floor)."""
+    small, large = d["small_below"], d["large_below"]
+    total = small[-1] + large[-1]
+    top = next(k for k, (s, l) in enumerate(zip(small, large)) if s + l == total)
+    edges = list(range(1, top - 1, SEGREGATION_BIN))
+    if edges[-1] != top - 1:
+        edges.append(top - 1)
+    bins = [(small[b] - small[a], large[b] - large[a]) for a, b in zip(edges, edges[1:])]
+    bins = [b for b in bins if sum(b) > 0]
+    n_s, n_l = sum(b[0] for b in bins), sum(b[1] for b in bins)
+    n = n_s + n_l
+    stat = sum((o - e) ** 2 / e for s, l in bins
+               for o, e in ((s, (s + l) * n_s / n), (l, (s + l) * n_l / n)) if e > 0)
+    dof = len(bins) - 1
+    return {"bins": len(bins), "grains": n, "small_share": n_s / n, "chi2": stat, "dof": dof,
+            "p_value": chi2_sf(stat, dof) if dof > 0 else None,
+            "small_share_by_bin": [s / (s + l) for s, l in bins]}
+
+
+def finding_segregation(edwards, points, rows, tmp):
+    """The paper's segregation check on each point's last configuration (its folder's
+    checkpoint.bin, `edwards snapshot --segregation`): segregation_test per point; rejected
+    when more points reject at 5 % than chance explains."""
+    per_point = []
+    for p in points:
+        if not os.path.exists(os.path.join(p.folder, "checkpoint.bin")):
+            continue
+        out = os.path.join(tmp, f"{p.name}-segregation.json")
+        run([edwards, "snapshot", p.folder, "--segregation", out])
+        with open(out) as f:
+            d = json.load(f)
+        per_point.append({"point": p.name, "taps_done": d["taps_done"], **segregation_test(d)})
+    tested = [q for q in per_point if q["p_value"] is not None]
+    if not tested:
+        return {"project": "no point has a checkpoint yet", "verdict": UNDECIDED, "points": []}
+    k = sum(q["p_value"] < 0.05 for q in tested)
+    shares = [s for q in tested for s in q["small_share_by_bin"]]
+    text = (f"last configuration of {len(tested)} points (after "
+            f"{min(q['taps_done'] for q in tested)}–{max(q['taps_done'] for q in tested)} taps), "
+            f"{tested[0]['bins']} height bins of the interior: small share "
+            f"{min(shares):.2f} … {max(shares):.2f} (pile {tested[0]['small_share']:.3f}); "
+            f"χ² homogeneity p {min(q['p_value'] for q in tested):.3f} … "
+            f"{max(q['p_value'] for q in tested):.2f}, below 5 % at {k} of {len(tested)}")
+    n_min = min(rows[q["point"]].get("n", 0) for q in tested)
+    return {"project": text, "verdict": gated(more_than_chance(k, len(tested)), n_min),
+            "points": per_point}
 
 
 PARAMETER_LABELS = {"negative_g": "pulse acceleration (m/s²)",
@@ -787,7 +858,14 @@ def findings_markdown(res, rows, figures, docs_dir):
           "measured 95 % interval. (8) Pairs of points of different protocols or branches whose "
           "φ̄ intervals overlap; each stress component's means (plain standard errors, taps as "
           "independent) by z; agrees when more differ at 1.96 than chance explains. (9) Decided "
-          f"at points with ≥ {PAPER_TAPS} taps: all within both tolerances.")
+          f"at points with ≥ {PAPER_TAPS} taps: all within both tolerances. (10) Each analysed "
+          "point's last configuration (`edwards snapshot FOLDER --segregation`): a χ² test of "
+          "one small-grain share in every height bin of "
+          f"{SEGREGATION_BIN} largest diameters, the lowest and the highest diameter of the pile "
+          "left out (there the centroids' heights differ by size: geometry, not segregation); "
+          "rejected (segregated) when more points reject at 5 % than chance explains. The paper "
+          "also saw the curves unchanged in time; one configuration per point does not test "
+          "that.")
     if "series" in res:
         print()
         print("Per series (kde / logistic; β = β_rel + β0 in m⁻²; predictions of each "

@@ -84,7 +84,7 @@ s["protocol"]["pulse_accel"] = 18
 json.dump(s, open("ref-b.json", "w"))
 PY
 for p in a b; do
-  e run "ref-$p.json" --csv "ref-$p.csv" > "ref-$p.log" 2>&1 &
+  e run "ref-$p.json" --csv "ref-$p.csv" --out "ref-$p.sqlite" > "ref-$p.log" 2>&1 &
 done
 wait || fail "a reference run failed: $(cat ref-*.log)"
 
@@ -241,6 +241,18 @@ grep -q 'already imported as jobs/1' import.txt || fail "import again: $(cat imp
 e export --db rt.sqlite --job 1 --dir rt-a > /dev/null || fail "export"
 diff -r clone/camp/points/a rt-a > /dev/null ||
   fail "round trip differs: $(diff -r clone/camp/points/a rt-a | head)"
+
+# The last configuration of a point folder (edwards snapshot): the same segregation profile as
+# the uninterrupted run's last checkpoint, every grain counted.
+e snapshot clone/camp/points/a --segregation a-seg.json > /dev/null || fail "snapshot of folder a"
+e snapshot ref-a.sqlite --segregation ref-a-seg.json > /dev/null || fail "snapshot of ref-a"
+python3 - a-seg.json ref-a-seg.json <<'PY' || fail "segregation of folder a: $(cat a-seg.json)"
+import json, sys
+a, ref = (json.load(open(f)) for f in sys.argv[1:])
+assert a["taps_done"] == ref["taps_done"] == 200, (a["taps_done"], ref["taps_done"])
+assert a == ref, (a, ref)
+assert a["small_below"][-1] == 12 and a["large_below"][-1] == 12, a
+PY
 
 # Damaged folders: refused naming the file, nothing written (not even a new database).
 cp -r rt-a bad

@@ -93,4 +93,27 @@ b = json.load(open(f"{sys.argv[1].rsplit('/', 1)[0]}/fig/beta_phi.json"))
 kde = {s["series"]: s["beta_kde"] for s in d["series"]}
 assert {s["name"]: s["beta"] for s in b["series"]} == kde, (b["series"], kde)
 PY
+# Segregation (finding 10): each analysed point with a checkpoint has its test, and the test
+# itself: χ² quantiles, a well-mixed profile passes, a sorted one (small grains below) fails.
+python3 - "$TMP/f.json" "$SRC/scripts/paper_study.py" <<'PY' || fail "segregation"
+import importlib.util, json, sys
+d = json.load(open(sys.argv[1]))
+tested = [q for q in d["findings"]["10"]["points"]]
+assert len(tested) == 6 and all(0 <= q["p_value"] <= 1 for q in tested), tested
+spec = importlib.util.spec_from_file_location("paper_study", sys.argv[2])
+m = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(m)
+for x, dof, p in ((3.841459, 1, 0.05), (18.307038, 10, 0.05), (23.209251, 10, 0.01)):
+    assert abs(m.chi2_sf(x, dof) - p) < 1e-6, (x, dof, m.chi2_sf(x, dof))
+def profile(small_per_height, large_per_height):
+    s, l = [0], [0]
+    for a, b in zip(small_per_height, large_per_height):
+        s.append(s[-1] + a)
+        l.append(l[-1] + b)
+    return {"small_below": s, "large_below": l}
+mixed = m.segregation_test(profile([20] * 30, [20] * 30))
+assert mixed["p_value"] > 0.99 and mixed["dof"] == 9, mixed
+sorted_ = m.segregation_test(profile([30] * 15 + [10] * 15, [10] * 15 + [30] * 15))
+assert sorted_["p_value"] < 1e-6, sorted_
+PY
 echo "paper_study_findings: ok"

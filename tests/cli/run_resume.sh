@@ -104,4 +104,29 @@ cmp ref.csv ext.csv || fail "the extended series differs from the 8-tap run's"
 # Snapshot of the finished run.
 "$bin/edwards" snapshot ref.sqlite --out final.vtp > /dev/null || fail "snapshot"
 grep -q "<PolyData>" final.vtp || fail "snapshot is not PolyData"
+
+# The segregation profile of a run file's last checkpoint (edwards snapshot --segregation)
+# equals the one the run measured at that tap (measure.segregation), and counts every grain.
+python3 - scene.json > seg_scene.json <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["measure"]["segregation"] = True
+s["protocol"]["taps"] = 4
+json.dump(s, sys.stdout)
+PY
+"$bin/edwards" run seg_scene.json --out seg.sqlite > seg.log 2>&1 || fail "segregation run"
+"$bin/edwards" snapshot seg.sqlite --segregation run_profile.json --out seg.vtp > /dev/null ||
+  fail "snapshot --segregation of a run file"
+grep -q "<PolyData>" seg.vtp || fail "the snapshot with --segregation is not PolyData"
+sqlite3 seg.sqlite 'select segregation from taps where tap = 4' > tap4.json
+python3 - run_profile.json tap4.json <<'PY' || fail "segregation profile: $(cat run_profile.json)"
+import json, sys
+run, tap = (json.load(open(f)) for f in sys.argv[1:])
+assert run["taps_done"] == 4, run["taps_done"]
+for k in ("heights", "small_below", "large_below"):
+    assert run[k] == tap[k], k
+assert run["small_below"][-1] == 30 and run["large_below"][-1] == 30, run
+PY
+"$bin/edwards" snapshot seg.sqlite > none.log 2>&1 && fail "snapshot without an output"
+grep -q -- "--out or --segregation" none.log || fail "no output: $(cat none.log)"
 echo "run_resume: ok"
