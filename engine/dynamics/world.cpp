@@ -6,6 +6,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "engine/geometry/lanes.h"
 #include "engine/geometry/polygon.h"
 #include "engine/geometry/sin_cos.h"
 
@@ -308,7 +309,13 @@ void World::build_incidence() {
     if (p.j < n) incidence_[cursor[p.j]++] = static_cast<std::uint32_t>(2 * c + 1);
   }
   outputs_.assign(contacts_.size(), ContactOutput{});
-  loads_.assign(2 * contacts_.size(), ContactLoad{});
+  // The loads of a contact apart: i's zero, j's its negation (-0.0), which the contact pass
+  // then leaves alone while the contact stays apart.
+  loads_.resize(2 * contacts_.size());
+  for (std::size_t e = 0; e < loads_.size(); e += 2) {
+    loads_[e] = ContactLoad{};
+    loads_[e + 1] = ContactLoad{-0.0, -0.0, -0.0};
+  }
 
   // Bodies are numbered from the floor up (placement), so a contiguous share of them is a
   // layer of the pile: a member then mostly reads vertices it computed itself.
@@ -357,71 +364,104 @@ void World::check_container() const {
   }
 }
 
-World::ContactFault World::evaluate_contact(std::size_t index) {
-  ContactRecord& c = contacts_[index];
-  ContactLoad* load = &loads_[2 * index];  // on i, on j
-  const std::size_t n = shape_of_body_.size();
-  const double* x = state_.r[0].data();
-  const double* y = x + n;
-  const double* vx = velocity_.data();
-  const double* vy = vx + n;
-  const double* w = vy + n;
+// The arrays of the contact pass, loaded once per pass: the narrow phase's calls would otherwise
+// make every access reload the vectors of the world.
+struct World::ContactPass {
+  ContactRecord* records;
+  ContactOutput* outputs;
+  ContactLoad* loads;
+  const double* x;
+  const double* y;
+  const double* vx;
+  const double* vy;
+  const double* w;
+  const double* radius;
+  const Vec2* vertices;
+  const std::uint32_t* vertex_offset;
+  const std::uint32_t* vertex_count;
+  const Wall* walls;
+  std::uint32_t n;
+  ContactMaterial material;
+  double time_step;
+};
+
+// A contact that ends forgets its spring and leaves zero loads (j's -0.0: i's negated, as
+// build_incidence sets them). A record that is not touching already has them, so the pass
+// skips it.
+void World::end_contact(const ContactPass& pass, std::size_t index) {
+  ContactRecord& c = pass.records[index];
+  c.touching = false;
+  c.history = ContactHistory{};
+  pass.loads[2 * index] = ContactLoad{};
+  pass.loads[2 * index + 1] = ContactLoad{-0.0, -0.0, -0.0};
+}
+
+World::ContactFault World::evaluate_contact(const ContactPass& pass, std::size_t index) {
+  using namespace lanes;
+  ContactRecord& c = pass.records[index];
   const std::uint32_t i = c.pair.i;
   const std::uint32_t j = c.pair.j;
-  const bool wall = j >= n;
-  const Vec2 xi{x[i], y[i]};
-  // j's load is i's negated, zeros included (-0.0, as the sums always had it).
+  const bool wall = j >= pass.n;
+  const std::span<const Vec2> p(pass.vertices + pass.vertex_offset[i], pass.vertex_count[i]);
+  // The pair's scale, as the narrow phase expects it: 4 (r_i + r_j), 8 r_i on a wall.
+  const Overlap ov =
+      wall ? convex_overlap(p, pass.walls[j - pass.n].vertices, 8.0 * pass.radius[i], c.cache)
+           : convex_overlap(
+                 p,
+                 std::span<const Vec2>(pass.vertices + pass.vertex_offset[j], pass.vertex_count[j]),
+                 4.0 * (pass.radius[i] + pass.radius[j]), c.cache);
   auto apart = [&] {
-    c.touching = false;
-    c.history = ContactHistory{};
-    load[0] = ContactLoad{};
-    load[1] = ContactLoad{-0.0, -0.0, -0.0};
+    if (c.touching) end_contact(pass, index);
     return ContactFault::kNone;
   };
-  Vec2 xj;
-  Overlap ov;
-  if (!wall) {
-    xj = Vec2{x[j], y[j]};
-    const double reach = radius_[i] + radius_[j];
-    if (length_squared(xj - xi) >= reach * reach) return apart();
-    ov = convex_overlap(vertices_of(i), vertices_of(j), 4.0 * reach, c.cache);
-  } else {
-    const Wall& wl = walls_[j - n];
-    const double r = radius_[i];
-    if (xi.x + r < wl.box.min_x || xi.x - r > wl.box.max_x || xi.y + r < wl.box.min_y ||
-        xi.y - r > wl.box.max_y) {
-      return apart();
-    }
-    xj = wl.centre;
-    ov = convex_overlap(vertices_of(i), wl.vertices, 8.0 * r, c.cache);
-  }
   if (ov.contained) {
     apart();
     return ContactFault::kContained;
   }
-  const Vec2 chord = ov.c2 - ov.c1;
-  const double line_length = length(chord);
+  // In lanes (x, y), each lane the bits of the scalar Vec2 expression it stands for.
+  const D2 c1 = load(ov.c1);
+  const D2 c2 = load(ov.c2);
+  const D2 chord = c2 - c1;
+  const D2 chord2 = chord * chord;
+  const double line_length = std::sqrt(low(chord2) + high(chord2));
   if (!(ov.area > 0.0) || ov.crossings < 2 || !(line_length > 0.0)) return apart();
   if (ov.area > c.max_overlap_area) {
     apart();
     return ContactFault::kTooDeep;
   }
-  Vec2 normal = (1.0 / line_length) * perp(chord);
-  if (dot(normal, xj - xi) < 0.0) normal = -normal;
-  const Vec2 tangent = perp(normal);
-  const Vec2 s = 0.5 * (ov.c1 + ov.c2);
-  const Vec2 arm_i = s - xi;
-  Vec2 v_rel = Vec2{vx[i], vy[i]} + w[i] * perp(arm_i);
-  if (!wall) v_rel -= Vec2{vx[j], vy[j]} + w[j] * perp(s - xj);
-  const ContactKinematics k{ov.area, line_length, dot(v_rel, normal), dot(v_rel, tangent)};
-  const ContactForce f =
-      contact_force(config_.material, c.coefficients, k, config_.time_step, c.history);
+  const D2 xi = pair(pass.x[i], pass.y[i]);
+  const D2 xj = wall ? load(pass.walls[j - pass.n].centre) : pair(pass.x[j], pass.y[j]);
+  // perp(a) = (-a.y, a.x); negating is exact.
+  D2 normal = splat(1.0 / line_length) * negate_low(swapped(chord));
+  const D2 towards_j = normal * (xj - xi);
+  if (low(towards_j) + high(towards_j) < 0.0) normal = negate_low(negate_high(normal));
+  const D2 tangent = negate_low(swapped(normal));
+  const D2 s = splat(0.5) * (c1 + c2);
+  const D2 arm_i = s - xi;
+  const D2 arm_j = s - xj;
+  D2 v_rel = pair(pass.vx[i], pass.vy[i]) + splat(pass.w[i]) * negate_low(swapped(arm_i));
+  if (!wall)
+    v_rel = v_rel - (pair(pass.vx[j], pass.vy[j]) + splat(pass.w[j]) * negate_low(swapped(arm_j)));
+  // (v_rel . normal, v_rel . tangent)
+  const D2 vn = v_rel * normal;
+  const D2 vt = v_rel * tangent;
+  const D2 speeds = lows(vn, vt) + highs(vn, vt);
+  const ContactKinematics k{ov.area, line_length, low(speeds), high(speeds)};
+  const ContactForce f = contact_force(pass.material, c.coefficients, k, pass.time_step, c.history);
   c.touching = true;
-  outputs_[index] = ContactOutput{ov.area, s, normal, f};
-  // Force on i; j gets the opposite, and the torque of the opposite about its centre.
-  const Vec2 force_i = -f.normal * normal - f.tangential * tangent;
-  load[0] = ContactLoad{force_i.x, force_i.y, cross(arm_i, force_i)};
-  load[1] = ContactLoad{-force_i.x, -force_i.y, wall ? -0.0 : -cross(s - xj, force_i)};
+  ContactOutput& out = pass.outputs[index];
+  out.overlap_area = ov.area;
+  store(s, out.point);
+  store(normal, out.normal);
+  out.force = f;
+  // Force on i; j gets the opposite, and the torque of the opposite about its centre:
+  // (cross(arm_i, F), cross(arm_j, F)) in lanes.
+  const D2 force = splat(-f.normal) * normal - splat(f.tangential) * tangent;
+  const D2 torques =
+      lows(arm_i, arm_j) * splat(high(force)) - highs(arm_i, arm_j) * splat(low(force));
+  ContactLoad* load = &pass.loads[2 * index];
+  load[0] = ContactLoad{low(force), high(force), low(torques)};
+  load[1] = ContactLoad{-low(force), -high(force), wall ? -0.0 : -high(torques)};
   return ContactFault::kNone;
 }
 
@@ -460,12 +500,47 @@ void World::compute_accelerations(Vec2 gravity) {
   // contact's result goes to its own record, so who computes it does not matter; the first
   // fault in contact order is reported, as a serial pass would.
   const std::size_t count = contacts_.size();
+  const ContactPass pass{contacts_.data(),       outputs_.data(),
+                         loads_.data(),          state_.r[0].data(),
+                         state_.r[0].data() + n, velocity_.data(),
+                         velocity_.data() + n,   velocity_.data() + 2 * n,
+                         radius_.data(),         world_vertices_.data(),
+                         vertex_offset_.data(),  vertex_count_.data(),
+                         walls_.data(),          static_cast<std::uint32_t>(n),
+                         config_.material,       config_.time_step};
   team.run([&](int m) {
     const auto k = static_cast<std::size_t>(m);
     MemberResult& result = member_results_[k];
     result.first_fault = count;
-    for (std::size_t c = contact_share_[k]; c < contact_share_[k + 1]; ++c) {
-      const ContactFault f = evaluate_contact(c);
+    // The cheap rejections inline (the bounding circles of two grains, a grain's box against a
+    // wall's): a third of the candidates of a pile at rest are apart.
+    const double* x = pass.x;
+    const double* y = pass.y;
+    const double* radius = pass.radius;
+    const std::size_t end = contact_share_[k + 1];
+    for (std::size_t c = contact_share_[k]; c < end; ++c) {
+      const ContactRecord& r = pass.records[c];
+      const std::uint32_t i = r.pair.i;
+      const std::uint32_t j = r.pair.j;
+      bool apart = false;
+      if (j < pass.n) {
+        const double dx = x[j] - x[i];
+        const double dy = y[j] - y[i];
+        const double reach = radius[i] + radius[j];
+        apart = dx * dx + dy * dy >= reach * reach;
+      } else {
+        const Aabb& box = pass.walls[j - pass.n].box;
+        const double xi = x[i];
+        const double yi = y[i];
+        const double ri = radius[i];
+        apart = xi + ri < box.min_x || xi - ri > box.max_x || yi + ri < box.min_y ||
+                yi - ri > box.max_y;
+      }
+      if (apart) {
+        if (r.touching) end_contact(pass, c);
+        continue;
+      }
+      const ContactFault f = evaluate_contact(pass, c);
       if (f != ContactFault::kNone && c < result.first_fault) {
         result.first_fault = c;
         result.fault = f;
@@ -484,6 +559,10 @@ void World::compute_accelerations(Vec2 gravity) {
   double* ax = acceleration_.data();
   double* ay = ax + n;
   double* alpha = ay + n;
+  const double* v = velocity_.data();
+  const std::uint32_t* offset = incidence_offset_.data();
+  const std::uint32_t* incidence = incidence_.data();
+  const ContactLoad* loads = loads_.data();
   team.run([&](int m) {
     const IndexRange r = owned_bodies(m);
     double sum = 0.0;
@@ -491,8 +570,9 @@ void World::compute_accelerations(Vec2 gravity) {
       double fx = 0.0;
       double fy = 0.0;
       double torque = 0.0;
-      for (std::uint32_t e = incidence_offset_[b]; e < incidence_offset_[b + 1]; ++e) {
-        const ContactLoad& load = loads_[incidence_[e]];
+      const std::uint32_t last = offset[b + 1];
+      for (std::uint32_t e = offset[b]; e < last; ++e) {
+        const ContactLoad& load = loads[incidence[e]];
         fx += load.fx;
         fy += load.fy;
         torque += load.torque;
@@ -500,7 +580,7 @@ void World::compute_accelerations(Vec2 gravity) {
       ax[b] = fx * inverse_mass[b] + gravity.x;
       ay[b] = fy * inverse_mass[b] + gravity.y;
       alpha[b] = torque * inverse_inertia[b];
-      sum += ax[b] + ay[b] + alpha[b] + velocity_[b] + velocity_[n + b] + velocity_[2 * n + b];
+      sum += ax[b] + ay[b] + alpha[b] + v[b] + v[n + b] + v[2 * n + b];
     }
     member_results_[static_cast<std::size_t>(m)].sum = sum;
   });

@@ -161,7 +161,10 @@ class World {
   PairCoefficients coefficients_of(const BodyPair& pair) const;
   // What stops a run at a contact; the message is built by report_fault.
   enum class ContactFault : std::uint8_t { kNone, kContained, kTooDeep };
-  ContactFault evaluate_contact(std::size_t c);
+  struct ContactPass;
+  static void end_contact(const ContactPass& pass, std::size_t c);
+  // Overlap and force of candidate c, whose cheap rejection failed.
+  static ContactFault evaluate_contact(const ContactPass& pass, std::size_t c);
   [[noreturn]] void report_fault(std::size_t c, ContactFault fault) const;
   void compute_accelerations(Vec2 gravity);
   IndexRange owned_bodies(int member) const {
