@@ -1,6 +1,5 @@
 #include "engine/dynamics/contact_law.h"
 
-#include <algorithm>
 #include <cmath>
 
 namespace edwards {
@@ -28,28 +27,6 @@ PairCoefficients pair_coefficients(const ContactMaterial& material, const PairPa
   c.normal_damping = material.damping * std::sqrt(material.young_modulus * pair.normal_mass);
   c.tangential_damping = std::sqrt(material.tangential_stiffness() * pair.tangential_mass);
   return c;
-}
-
-namespace {
-double clamp_magnitude(double value, double bound) { return std::clamp(value, -bound, bound); }
-}  // namespace
-
-ContactForce contact_force(const ContactMaterial& material, const PairCoefficients& pair,
-                           const ContactKinematics& kinematics, double time_step,
-                           ContactHistory& history) {
-  const double h_eff = kinematics.overlap_area * pair.inverse_length;
-  const double h_eff_rate = kinematics.line_length * kinematics.normal_speed * pair.inverse_length;
-  ContactForce f;
-  f.normal = std::max(material.young_modulus * h_eff + pair.normal_damping * h_eff_rate, 0.0);
-  const double coulomb = material.friction * f.normal;
-  const double k_t = material.tangential_stiffness();
-  history.spring = clamp_magnitude(
-      history.spring + history.previous_tangential_speed * time_step * k_t, coulomb);
-  f.tangential =
-      clamp_magnitude(history.spring + kinematics.tangential_speed * pair.tangential_damping,
-                      coulomb);
-  history.previous_tangential_speed = kinematics.tangential_speed;
-  return f;
 }
 
 }  // namespace edwards

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <algorithm>
+
 namespace edwards {
 
 // Material constants of the contact law, derived once from the scene's material.
@@ -61,9 +63,26 @@ struct ContactForce {
 //   F_perp = max(E h_eff + gamma sqrt(E m_perp) dh_eff/dt, 0),
 //   F*(t)  = clamp(F*(t - dt) + v_par(t - dt) dt (2/7) E, +-mu F_perp(t)),
 //   F_par  = clamp(F*(t) + v_par sqrt((2/7) E m_par), +-mu F_perp(t)).
-// Updates `history` for the next step.
-ContactForce contact_force(const ContactMaterial& material, const PairCoefficients& pair,
-                           const ContactKinematics& kinematics, double time_step,
-                           ContactHistory& history);
+// Updates `history` for the next step. Inline: the contact pass calls it for every touching
+// contact, and a call there costs a third of its work in spills.
+inline ContactForce contact_force(const ContactMaterial& material, const PairCoefficients& pair,
+                                  const ContactKinematics& kinematics, double time_step,
+                                  ContactHistory& history) {
+  const auto clamp_magnitude = [](double value, double bound) {
+    return std::clamp(value, -bound, bound);
+  };
+  const double h_eff = kinematics.overlap_area * pair.inverse_length;
+  const double h_eff_rate = kinematics.line_length * kinematics.normal_speed * pair.inverse_length;
+  ContactForce f;
+  f.normal = std::max(material.young_modulus * h_eff + pair.normal_damping * h_eff_rate, 0.0);
+  const double coulomb = material.friction * f.normal;
+  const double k_t = material.tangential_stiffness();
+  history.spring = clamp_magnitude(
+      history.spring + history.previous_tangential_speed * time_step * k_t, coulomb);
+  f.tangential = clamp_magnitude(
+      history.spring + kinematics.tangential_speed * pair.tangential_damping, coulomb);
+  history.previous_tangential_speed = kinematics.tangential_speed;
+  return f;
+}
 
 }  // namespace edwards
