@@ -252,12 +252,24 @@ void World::update_vertices(std::size_t begin, std::size_t end) {
   const double* x = state_.r[0].data();
   const double* y = x + n;
   const double* a = y + n;
-  for (std::size_t i = begin; i < end; ++i) {
+  const auto place = [&](std::size_t i, double c, double s) {
+    place_polygon(shape_vertices_.data() + local_vertex_offset_[i], vertex_count_[i],
+                  Vec2{x[i], y[i]}, c, s, world_vertices_.data() + vertex_offset_[i]);
+  };
+  // Two bodies at a time in lanes (the same bits as one by one).
+  std::size_t i = begin;
+  for (; i + 1 < end; i += 2) {
+    double s[2];
+    double c[2];
+    sin_cos_2(a[i], a[i + 1], s, c);
+    place(i, c[0], s[0]);
+    place(i + 1, c[1], s[1]);
+  }
+  if (i < end) {
     double s = 0.0;
     double c = 0.0;
     sin_cos(a[i], s, c);
-    place_polygon(shape_vertices_.data() + local_vertex_offset_[i], vertex_count_[i],
-                  Vec2{x[i], y[i]}, c, s, world_vertices_.data() + vertex_offset_[i]);
+    place(i, c, s);
   }
 }
 

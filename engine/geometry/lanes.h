@@ -33,6 +33,8 @@ inline D2 load(const Vec2& a) { return {_mm_loadu_pd(&a.x)}; }
 inline D2 xs(const Vec2& a, const Vec2& b) { return {_mm_loadh_pd(_mm_load_sd(&a.x), &b.x)}; }
 inline D2 ys(const Vec2& a, const Vec2& b) { return {_mm_loadh_pd(_mm_load_sd(&a.y), &b.y)}; }
 inline void store(D2 a, Vec2& out) { _mm_storeu_pd(&out.x, a.v); }
+// Two doubles from 16-byte aligned memory: a constant that the operation then reads in place.
+inline D2 load_aligned(const double* p) { return {_mm_load_pd(p)}; }
 inline double low(D2 a) { return _mm_cvtsd_f64(a.v); }
 inline double high(D2 a) { return _mm_cvtsd_f64(_mm_unpackhi_pd(a.v, a.v)); }
 // (a.low, b.low) and (a.high, b.high): the x and the y coordinates of two points.
@@ -81,6 +83,7 @@ inline D2 load(const Vec2& a) { return {a.x, a.y}; }
 inline D2 xs(const Vec2& a, const Vec2& b) { return {a.x, b.x}; }
 inline D2 ys(const Vec2& a, const Vec2& b) { return {a.y, b.y}; }
 inline void store(D2 a, Vec2& out) { out = {a.lo, a.hi}; }
+inline D2 load_aligned(const double* p) { return {p[0], p[1]}; }
 inline double low(D2 a) { return a.lo; }
 inline double high(D2 a) { return a.hi; }
 inline D2 lows(D2 a, D2 b) { return {a.lo, b.lo}; }

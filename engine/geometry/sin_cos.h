@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "engine/geometry/lanes.h"
+
 namespace edwards {
 
 // sin and cos of one angle, for the vertex update of every body and step: the same bits on
@@ -49,6 +51,45 @@ inline void sin_cos(double a, double& s, double& c) {
   const double flip[2] = {1.0, -1.0};
   s = flip[(q >> 1) & 1] * pair[q & 1];
   c = flip[((q + 1) >> 1) & 1] * pair[(q + 1) & 1];
+}
+
+// sin_cos's constants, each twice (one per lane of sin_cos_2), in sin_cos.cpp: defined out of
+// sight, they are read in place by the packed operations; visible, the compiler rebuilds each
+// pair from one scalar (two instructions per constant).
+alignas(16) extern const double kSinCosPairs[19][2];
+
+// sin_cos of two angles at once, one per lane of D2 (engine/geometry/lanes.h): each lane takes
+// sin_cos's operations in its order, so the results are its bits
+// (SinCos.TwoLanesGiveTheBitsOfOne), at about half the instructions per angle.
+inline void sin_cos_2(double a0, double a1, double s[2], double c[2]) {
+  if (!(std::abs(a0) < 8.0e5) || !(std::abs(a1) < 8.0e5)) {
+    sin_cos(a0, s[0], c[0]);
+    sin_cos(a1, s[1], c[1]);
+    return;
+  }
+  using namespace lanes;
+  const auto K = [](int index) { return load_aligned(kSinCosPairs[index]); };
+  const D2 a = pair(a0, a1);
+  const D2 k = (a * K(0) + K(1)) - K(1);
+  const D2 r = ((a - k * K(2)) - k * K(3)) - k * K(4);
+  const D2 z = r * r;
+  const D2 sin_r =
+      r + r * z * (K(5) + z * (K(6) + z * (K(7) + z * (K(8) + z * (K(9) + z * K(10))))));
+  const D2 p = z * z * (K(11) + z * (K(12) + z * (K(13) + z * (K(14) + z * (K(15) + z * K(16))))));
+  const D2 hz = K(17) * z;
+  const D2 w = K(18) - hz;
+  const D2 cos_r = w + (((K(18) - w) - hz) + p);
+  // The quadrant of each lane as in sin_cos.
+  const double flip[2] = {1.0, -1.0};
+  const double ks[2] = {low(k), high(k)};
+  const double sins[2] = {low(sin_r), high(sin_r)};
+  const double coss[2] = {low(cos_r), high(cos_r)};
+  for (int lane = 0; lane < 2; ++lane) {
+    const auto q = static_cast<std::int64_t>(ks[lane]);
+    const double both[2] = {sins[lane], coss[lane]};
+    s[lane] = flip[(q >> 1) & 1] * both[q & 1];
+    c[lane] = flip[((q + 1) >> 1) & 1] * both[(q + 1) & 1];
+  }
 }
 
 }  // namespace edwards

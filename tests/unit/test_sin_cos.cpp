@@ -1,9 +1,13 @@
 // The vertex update's sin_cos against long-double libm.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <numbers>
 #include <random>
+#include <vector>
 
 #include "engine/geometry/sin_cos.h"
 
@@ -46,6 +50,44 @@ TEST(SinCos, ExactAtZeroAndLibmBeyondItsRange) {
   EXPECT_EQ(c, std::cos(1e7));
   sin_cos(std::numeric_limits<double>::quiet_NaN(), s, c);
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}
+
+// The vertex update turns two bodies at a time: each lane must give sin_cos's bits exactly, in
+// every quadrant, at the range's edge and beyond it (where both lanes go to sin_cos).
+TEST(SinCos, TwoLanesGiveTheBitsOfOne) {
+  std::mt19937_64 rng(11);
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  std::vector<double> angles = {0.0,
+                                -0.0,
+                                8.0e5,
+                                -8.0e5,
+                                std::nextafter(8.0e5, 0.0),
+                                1e7,
+                                HUGE_VAL,
+                                std::numeric_limits<double>::quiet_NaN(),
+                                1e-300,
+                                5e-324};
+  for (int q = -8; q <= 8; ++q) {
+    const double edge = q * (std::numbers::pi / 4);
+    angles.insert(angles.end(),
+                  {edge, std::nextafter(edge, HUGE_VAL), std::nextafter(edge, -HUGE_VAL)});
+  }
+  for (double range : {0.8, 4.0, 1e3, 7.9e5, 9e5}) {
+    std::uniform_real_distribution<double> angle(-range, range);
+    for (int k = 0; k < 200000; ++k) angles.push_back(angle(rng));
+  }
+  for (std::size_t k = 0; k + 1 < angles.size(); ++k) {
+    double s[2];
+    double c[2];
+    sin_cos_2(angles[k], angles[k + 1], s, c);
+    for (int lane = 0; lane < 2; ++lane) {
+      double s1 = 0.0;
+      double c1 = 0.0;
+      sin_cos(angles[k + lane], s1, c1);
+      ASSERT_EQ(bits(s[lane]), bits(s1)) << angles[k + lane];
+      ASSERT_EQ(bits(c[lane]), bits(c1)) << angles[k + lane];
+    }
+  }
 }
 
 }  // namespace
