@@ -408,7 +408,9 @@ void World::end_contact(const ContactPass& pass, std::size_t index) {
   pass.loads[2 * index + 1] = ContactLoad{-0.0, -0.0, -0.0};
 }
 
-World::ContactFault World::evaluate_contact(const ContactPass& pass, std::size_t index) {
+// Inline in the contact loop: a call per candidate cost 17 instructions of register saves.
+[[gnu::always_inline]] inline World::ContactFault World::evaluate_contact(const ContactPass& pass,
+                                                                          std::size_t index) {
   using namespace lanes;
   ContactRecord& c = pass.records[index];
   const std::uint32_t i = c.pair.i;
