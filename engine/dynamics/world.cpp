@@ -454,8 +454,9 @@ void World::end_contact(const ContactPass& pass, std::size_t index) {
   const D2 arm_i = s - xi;
   const D2 arm_j = s - xj;
   D2 v_rel = pair(pass.vx[i], pass.vy[i]) + splat(pass.w[i]) * negate_low(swapped(arm_i));
-  if (!wall)
+  if (!wall) {
     v_rel = v_rel - (pair(pass.vx[j], pass.vy[j]) + splat(pass.w[j]) * negate_low(swapped(arm_j)));
+  }
   // (v_rel . normal, v_rel . tangent)
   const D2 vn = v_rel * normal;
   const D2 vt = v_rel * tangent;
@@ -473,9 +474,9 @@ void World::end_contact(const ContactPass& pass, std::size_t index) {
   const D2 force = splat(-f.normal) * normal - splat(f.tangential) * tangent;
   const D2 torques =
       lows(arm_i, arm_j) * splat(high(force)) - highs(arm_i, arm_j) * splat(low(force));
-  ContactLoad* load = &pass.loads[2 * index];
-  load[0] = ContactLoad{low(force), high(force), low(torques)};
-  load[1] = ContactLoad{-low(force), -high(force), wall ? -0.0 : -high(torques)};
+  ContactLoad* on = &pass.loads[2 * index];  // on i, on j
+  on[0] = ContactLoad{low(force), high(force), low(torques)};
+  on[1] = ContactLoad{-low(force), -high(force), wall ? -0.0 : -high(torques)};
   return ContactFault::kNone;
 }
 
