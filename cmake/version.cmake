@@ -4,10 +4,20 @@
 # A source tree without .git (the container build) passes GIT_DESCRIBE. The file is rewritten only
 # when the string changes, so an unchanged tree recompiles nothing.
 if(NOT GIT_DESCRIBE)
-  execute_process(COMMAND git describe --always --dirty --tags
+  execute_process(COMMAND git describe --always --tags
                   WORKING_DIRECTORY ${SOURCE_DIR}
                   OUTPUT_VARIABLE GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
                   ERROR_QUIET)
+  # "-dirty" when a tracked file outside data/ differs from the commit: a campaign exports its
+  # taps into data/ while the code it was built from is the commit's.
+  if(GIT_DESCRIBE)
+    execute_process(COMMAND git diff --quiet HEAD -- . ":(exclude)data"
+                    WORKING_DIRECTORY ${SOURCE_DIR}
+                    RESULT_VARIABLE changed ERROR_QUIET)
+    if(NOT changed EQUAL 0)
+      set(GIT_DESCRIBE "${GIT_DESCRIBE}-dirty")
+    endif()
+  endif()
 endif()
 if(NOT GIT_DESCRIBE)
   set(GIT_DESCRIBE "unknown")

@@ -143,6 +143,22 @@ def point_row(edwards, point, tmp):
     return row
 
 
+def compute_used(points):
+    """Taps and wall time of every point's recorded runs (job.json `runs`: which code version
+    measured which taps, and from when to when)."""
+    taps, ms, runs, by_version = 0, 0, 0, {}
+    for p in points:
+        for r in p.job.get("runs", []):
+            n = r["last_tap"] - r["first_tap"] + 1
+            taps += n
+            runs += 1
+            if r.get("stopped_ms"):
+                ms += r["stopped_ms"] - r["started_ms"]
+            v = by_version.setdefault(r.get("code_version") or "unknown", {"taps": 0})
+            v["taps"] += n
+    return {"taps": taps, "job_hours": ms / 3.6e6, "runs": runs, "by_code_version": by_version}
+
+
 def twin_base(name, names):
     """The point whose time-step twin `name` is (NAME-dtX), or None."""
     m = re.fullmatch(r"(.+)-dt([0-9.e-]+)", name)
@@ -985,10 +1001,17 @@ def main():
                 print()
             return 0
     checks = time_step_checks(args.edwards, points)
+    used = compute_used(points)
     if args.markdown:
         markdown(rows, checks)
+        print()
+        print(f"Compute: {used['taps']} taps in {used['job_hours']:.1f} job-hours of wall "
+              f"({used['runs']} runs of the points' jobs, one thread each, preparations "
+              "included); by code version: " + ", ".join(
+                  f"{v} {c['taps']} taps" for v, c in used["by_code_version"].items()) + ".")
     else:
-        json.dump({"points": rows, "time_step_checks": checks}, sys.stdout, indent=1)
+        json.dump({"points": rows, "time_step_checks": checks, "compute": used}, sys.stdout,
+                  indent=1)
         print()
     return 0
 
