@@ -112,6 +112,29 @@ def halves(point, discard):
     return d_rel, ratio
 
 
+HALVES_OFFSET = 0.5  # the difference is analysed as the series 0.5 + (φ_left − φ_right)
+
+
+def halves_difference_ci(edwards, point, discard, tmp):
+    """The 95 % interval of the mean of φ_left − φ_right over the kept taps, relative to φ̄, with
+    edwards analyze's autocorrelation correction (the two columns come from the same tap, so
+    their difference is one paired series)."""
+    path = os.path.join(tmp, "halves", f"{point.name}.csv")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    kept = point.rows[discard:]
+    d = [float(r["phi_left"]) - float(r["phi_right"]) for r in kept]
+    mean = statistics.fmean(float(r["phi"]) for r in kept)
+    if max(d) - min(d) <= 1e-12:  # one difference in every tap: no scatter to estimate
+        return [statistics.fmean(d) / mean] * 2
+    with open(path, "w") as f:
+        f.write("tap,phi\n")
+        for r in kept:
+            f.write(f"{r['tap']},{HALVES_OFFSET + float(r['phi_left']) - float(r['phi_right'])!r}\n")
+    s = json.loads(run([edwards, "analyze", "--series", f"d={path}", "--reference", "d",
+                        "--test-area", "1", "--json"]))["series"][0]
+    return [(c - HALVES_OFFSET) / mean for c in s["phi_mean_ci95_autocorr"]]
+
+
 def point_row(edwards, point, tmp):
     s = analyze(edwards, point, "auto")
     discard = s["discarded"]
@@ -132,6 +155,7 @@ def point_row(edwards, point, tmp):
     else:
         row["normality_p_first100"] = None
     row["halves_mean_rel"], row["halves_std_ratio"] = halves(point, discard)
+    row["halves_difference_ci95"] = halves_difference_ci(edwards, point, discard, tmp)
     kept = point.rows[discard:]
     row["not_at_rest"] = sum(r["at_rest"] == "0" for r in kept)
     relax = [float(r["relaxation_time"]) for r in kept]
@@ -147,6 +171,7 @@ def compute_used(points):
     """Taps and wall time of every point's recorded runs (job.json `runs`: which code version
     measured which taps, and from when to when)."""
     taps, ms, runs, by_version = 0, 0, 0, {}
+    stored = sum(len(p.rows) for p in points)
     for p in points:
         for r in p.job.get("runs", []):
             n = r["last_tap"] - r["first_tap"] + 1
@@ -156,7 +181,8 @@ def compute_used(points):
                 ms += r["stopped_ms"] - r["started_ms"]
             v = by_version.setdefault(r.get("code_version") or "unknown", {"taps": 0})
             v["taps"] += n
-    return {"taps": taps, "job_hours": ms / 3.6e6, "runs": runs, "by_code_version": by_version}
+    return {"taps": stored, "taps_in_runs": taps, "job_hours": ms / 3.6e6, "runs": runs,
+            "by_code_version": by_version}
 
 
 def twin_base(name, names):
@@ -188,7 +214,7 @@ def fmt_ci(ci, digits=5):
 
 def markdown(rows, checks):
     print("| point | taps | dropped (MSER-5) | φ̄ (95 % CI) | σ_φ (95 % CI) | τ_int | χ² p all / "
-          "first 100 | halves: Δφ̄ / φ̄, σ ratio to √2 | not at rest | relaxation mean / max (s) "
+          "first 100 | halves: Δφ̄ / φ̄ (95 % CI), σ ratio to √2 | not at rest | relaxation mean / max (s) "
           "| steps / tap | wall s / tap |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
@@ -201,7 +227,8 @@ def markdown(rows, checks):
         print(f"| {r['point']} | {r['taps']} | {r['discarded']} | {r['phi_mean']:.5f} "
               f"{fmt_ci(r['phi_mean_ci95'])} | {r['phi_std']:.5f} {fmt_ci(r['phi_std_ci95'])} | "
               f"{r['tau_int']:.2f} | {r['normality_p']:.3f} / {p100} | "
-              f"{100 * r['halves_mean_rel']:+.3f} %, {r['halves_std_ratio']:.3f} | "
+              f"{100 * r['halves_mean_rel']:+.3f} % [{100 * r['halves_difference_ci95'][0]:+.3f}, "
+              f"{100 * r['halves_difference_ci95'][1]:+.3f}], {r['halves_std_ratio']:.3f} | "
               f"{r['not_at_rest']} | {r['relaxation_mean']:.2f} / {r['relaxation_max']:.2f} | "
               f"{r['steps_per_tap']:.0f} | {wall} |")
     if checks:
@@ -602,19 +629,27 @@ def findings(edwards, points, rows, min_taps, figures_dir=None, tmp=None):
 
 
 def finding_halves(series, rows):
-    vals = [(p, rows[p.name]["halves_mean_rel"], rows[p.name]["halves_std_ratio"])
-            for p in series]
+    """The paper: the two columns' φ̄ equal within 0.01 % and their σ within 1 % of σ_φ √2. A
+    left-right difference whose 95 % interval excludes both 0 and ±0.01 % disagrees at any
+    length; agreement is decided at points with the paper's 3000 taps."""
+    vals = [(p, rows[p.name]["halves_mean_rel"], rows[p.name]["halves_std_ratio"],
+             rows[p.name]["halves_difference_ci95"]) for p in series]
     if not vals:
         return {"project": "no point analysed", "verdict": UNDECIDED}
-    within = [abs(d) <= 1e-4 and abs(r - 1) <= 0.01 for _, d, r in vals]
-    long = [w for (p, _, _), w in zip(vals, within) if rows[p.name]["n"] >= PAPER_TAPS]
-    ds, rs = [d for _, d, _ in vals], [r for _, _, r in vals]
+    within = [abs(d) <= 1e-4 and abs(r - 1) <= 0.01 for _, d, r, _ in vals]
+    long = [w for (p, _, _, _), w in zip(vals, within) if rows[p.name]["n"] >= PAPER_TAPS]
+    apart = [(p, ci) for p, _, _, ci in vals if ci[0] > 1e-4 or ci[1] < -1e-4]
+    ds, rs = [d for _, d, _, _ in vals], [r for _, _, r, _ in vals]
     text = (f"Δφ̄/φ̄ {100 * min(ds):+.3f} … {100 * max(ds):+.3f} %, σ ratio to √2 "
             f"{min(rs):.3f} … {max(rs):.3f}; both within the paper's tolerances at "
             f"{sum(within)} of {len(vals)} points, {sum(long)} of {len(long)} with ≥ "
-            f"{PAPER_TAPS} taps")
-    verdict = UNDECIDED if not long else (AGREES if all(long) else DISAGREES)
-    return {"project": text, "verdict": verdict}
+            f"{PAPER_TAPS} taps; Δφ̄ beyond ±0.01 % at 95 %: " + (", ".join(
+                f"{p.name} [{100 * ci[0]:+.3f}, {100 * ci[1]:+.3f}] %" for p, ci in apart)
+                or "none"))
+    verdict = DISAGREES if apart else (UNDECIDED if not long else
+                                       (AGREES if all(long) else DISAGREES))
+    return {"project": text, "verdict": verdict,
+            "differing": [{"point": p.name, "ci95": ci} for p, ci in apart]}
 
 
 def chi2_sf(x, dof):
@@ -873,8 +908,10 @@ def findings_markdown(res, rows, figures, docs_dir):
           "the fit's prediction in units of ln Z_rel's error; (6d) the predicted σ_φ against the "
           "measured 95 % interval. (8) Pairs of points of different protocols or branches whose "
           "φ̄ intervals overlap; each stress component's means (plain standard errors, taps as "
-          "independent) by z; agrees when more differ at 1.96 than chance explains. (9) Decided "
-          f"at points with ≥ {PAPER_TAPS} taps: all within both tolerances. (10) Each analysed "
+          "independent) by z; agrees when more differ at 1.96 than chance explains. (9) A point "
+          "whose Δφ̄ 95 % interval (paired, autocorrelation-corrected) lies beyond ±0.01 % "
+          f"disagrees; agreement is decided at points with ≥ {PAPER_TAPS} taps: all within both "
+          "tolerances. (10) Each analysed "
           "point's last configuration (`edwards snapshot FOLDER --segregation`): a χ² test of "
           "one small-grain share in every height bin of "
           f"{SEGREGATION_BIN} largest diameters, the lowest and the highest diameter of the pile "
@@ -1005,9 +1042,11 @@ def main():
     if args.markdown:
         markdown(rows, checks)
         print()
-        print(f"Compute: {used['taps']} taps in {used['job_hours']:.1f} job-hours of wall "
-              f"({used['runs']} runs of the points' jobs, one thread each, preparations "
-              "included); by code version: " + ", ".join(
+        print(f"Compute: {used['taps']} taps stored; the {used['runs']} recorded runs of the "
+              f"points' jobs measured {used['taps_in_runs']} of them in "
+              f"{used['job_hours']:.1f} job-hours of wall (one thread each, preparations "
+              "included; taps of jobs older than the runs' record are in no run); by code "
+              "version: " + ", ".join(
                   f"{v} {c['taps']} taps" for v, c in used["by_code_version"].items()) + ".")
     else:
         json.dump({"points": rows, "time_step_checks": checks, "compute": used}, sys.stdout,

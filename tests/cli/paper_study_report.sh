@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # scripts/paper_study.py report on committed job folders (copied): one row per point with the
-# MSER-5 transient, the halves and the cost; a point and its -dtX twin give a time-step check
+# MSER-5 transient, the halves (with the paired interval of their difference) and the cost; a point and its -dtX twin give a time-step check
 # whose p-values are edwards compare's.
 # Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
 set -euo pipefail
@@ -27,6 +27,8 @@ for r in rows.values():
     assert 0.8 < r["phi_mean"] < 0.83 and r["phi_mean_ci95"][0] < r["phi_mean"] < r["phi_mean_ci95"][1]
     assert abs(r["halves_mean_rel"]) < 0.01 and 0.8 < r["halves_std_ratio"] < 1.3, r
     assert r["steps_per_tap"] > 0 and r["relaxation_max"] >= r["relaxation_mean"]
+    lo, hi = r["halves_difference_ci95"]
+    assert lo < r["halves_mean_rel"] < hi and hi - lo < 0.01, r
 assert rows["a10"]["protocol"] == "negative_g" and rows["a10"]["parameter"] == 10
 assert rows["f1p5"]["protocol"] == "rotating_g" and rows["f1p5"]["parameter"] == 1.5
 (c,) = d["time_step_checks"]
@@ -40,4 +42,26 @@ PY
 python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" --markdown \
   > "$TMP/r.md" || fail "markdown report failed"
 grep -q "^| a10 | 210 |" "$TMP/r.md" || fail "markdown table: $(head -3 "$TMP/r.md")"
+grep -q "^Compute: 630 taps stored; " "$TMP/r.md" || fail "compute line: $(tail -1 "$TMP/r.md")"
+
+# A left column denser than the right by 0.003 ± 0.0002 in every tap: the paired interval is
+# about that difference (the taps' own scatter cancels), beyond the paper's 0.01 %.
+python3 - "$TMP/study/points/a10/taps.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for k, r in enumerate(rows):
+    r["phi_left"] = repr(float(r["phi_right"]) + 0.003 + (0.0002 if k % 2 else -0.0002))
+w = csv.DictWriter(open(sys.argv[1], "w", newline=""), fieldnames=list(rows[0]))
+w.writeheader()
+w.writerows(rows)
+PY
+python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" > "$TMP/r2.json" ||
+  fail "report of the shifted halves failed"
+python3 - "$TMP/r2.json" <<'PY' || fail "shifted halves: $(head -c 600 "$TMP/r2.json")"
+import json, sys
+r = {r["point"]: r for r in json.load(open(sys.argv[1]))["points"]}["a10"]
+lo, hi = r["halves_difference_ci95"]
+d = 0.003 / r["phi_mean"]
+assert lo < d < hi and hi - lo < 0.0002, (lo, hi, d)
+PY
 echo "paper_study_report: ok"
