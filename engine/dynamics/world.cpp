@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include "engine/geometry/lanes.h"
 #include "engine/geometry/polygon.h"
@@ -315,10 +316,15 @@ void World::build_incidence() {
   incidence_.resize(incidence_offset_[n]);
   // Walking the contacts in order fills each body's list in contact order.
   std::vector<std::uint32_t> cursor(incidence_offset_.begin(), incidence_offset_.end() - 1);
+  // Byte offsets into loads_: the force sums then add no index arithmetic per entry.
+  constexpr std::size_t kLoad = sizeof(ContactLoad);
+  if (2 * contacts_.size() * kLoad > std::numeric_limits<std::uint32_t>::max()) {
+    throw std::length_error("World: too many contacts for 32-bit load offsets");
+  }
   for (std::size_t c = 0; c < contacts_.size(); ++c) {
     const BodyPair& p = contacts_[c].pair;
-    incidence_[cursor[p.i]++] = static_cast<std::uint32_t>(2 * c);
-    if (p.j < n) incidence_[cursor[p.j]++] = static_cast<std::uint32_t>(2 * c + 1);
+    incidence_[cursor[p.i]++] = static_cast<std::uint32_t>(2 * c * kLoad);
+    if (p.j < n) incidence_[cursor[p.j]++] = static_cast<std::uint32_t>((2 * c + 1) * kLoad);
   }
   outputs_.assign(contacts_.size(), ContactOutput{});
   // The loads of a contact apart: i's zero, j's its negation (-0.0), which the contact pass
@@ -577,7 +583,7 @@ void World::compute_accelerations(Vec2 gravity) {
   const double* v = velocity_.data();
   const std::uint32_t* offset = incidence_offset_.data();
   const std::uint32_t* incidence = incidence_.data();
-  const ContactLoad* loads = loads_.data();
+  const auto* load_bytes = reinterpret_cast<const unsigned char*>(loads_.data());
   team.run([&](int m) {
     const IndexRange r = owned_bodies(m);
     double sum = 0.0;
@@ -587,7 +593,7 @@ void World::compute_accelerations(Vec2 gravity) {
       double torque = 0.0;
       const std::uint32_t last = offset[b + 1];
       for (std::uint32_t e = offset[b]; e < last; ++e) {
-        const ContactLoad& load = loads[incidence[e]];
+        const auto& load = *reinterpret_cast<const ContactLoad*>(load_bytes + incidence[e]);
         fx += load.fx;
         fy += load.fy;
         torque += load.torque;

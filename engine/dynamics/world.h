@@ -206,8 +206,9 @@ class World {
   // write near each other; the force sums read the loads.
   std::vector<ContactOutput> outputs_;
   std::vector<ContactLoad> loads_;
-  // The loads on each body in contact order: entries 2 c + (1 if the body is the pair's j) of
-  // loads_, body b's from incidence_offset_[b] to incidence_offset_[b + 1].
+  // The loads on each body in contact order: the byte offsets in loads_ of entries
+  // 2 c + (1 if the body is the pair's j), body b's from incidence_offset_[b] to
+  // incidence_offset_[b + 1].
   std::vector<std::uint32_t> incidence_offset_;
   std::vector<std::uint32_t> incidence_;
   // Member m of the team owns bodies [body_share_[m], body_share_[m + 1]) and the contacts
