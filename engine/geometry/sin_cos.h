@@ -70,7 +70,8 @@ inline void sin_cos_2(double a0, double a1, double s[2], double c[2]) {
   using namespace lanes;
   const auto K = [](int index) { return load_aligned(kSinCosPairs[index]); };
   const D2 a = pair(a0, a1);
-  const D2 k = (a * K(0) + K(1)) - K(1);
+  const D2 shifted = a * K(0) + K(1);  // k's integer in the low bits of the mantissa
+  const D2 k = shifted - K(1);
   const D2 r = ((a - k * K(2)) - k * K(3)) - k * K(4);
   const D2 z = r * r;
   const D2 sin_r =
@@ -79,6 +80,22 @@ inline void sin_cos_2(double a0, double a1, double s[2], double c[2]) {
   const D2 hz = K(17) * z;
   const D2 w = K(18) - hz;
   const D2 cos_r = w + (((K(18) - w) - hz) + p);
+#if defined(__SSE2__)
+  // The quadrant in the lanes: the low two bits of k (two's complement) are those of
+  // `shifted`'s pattern, as 1.5 * 2^52 is a multiple of 4 ulps there. sin_cos's factor -1 is
+  // the sign bit flipped (the values are finite). q odd swaps sine and cosine; the sine's
+  // sign is bit 1 of q, the cosine's bit 1 of q + 1, that is bit 1 xor bit 0.
+  const __m128i bits = _mm_castpd_si128(shifted.v);
+  const __m128i bit0 = _mm_slli_epi64(bits, 63);  // bit 0 of q in the sign's place
+  const __m128i bit1 = _mm_slli_epi64(_mm_srli_epi64(bits, 1), 63);
+  const __m128d odd = _mm_castsi128_pd(_mm_srai_epi32(_mm_shuffle_epi32(bit0, 0xF5), 31));
+  const __m128d sin_sign = _mm_castsi128_pd(bit1);
+  const __m128d cos_sign = _mm_castsi128_pd(_mm_xor_si128(bit1, bit0));
+  const __m128d sv = _mm_or_pd(_mm_and_pd(odd, cos_r.v), _mm_andnot_pd(odd, sin_r.v));
+  const __m128d cv = _mm_or_pd(_mm_and_pd(odd, sin_r.v), _mm_andnot_pd(odd, cos_r.v));
+  _mm_storeu_pd(s, _mm_xor_pd(sv, sin_sign));
+  _mm_storeu_pd(c, _mm_xor_pd(cv, cos_sign));
+#else
   // The quadrant of each lane as in sin_cos.
   const double flip[2] = {1.0, -1.0};
   const double ks[2] = {low(k), high(k)};
@@ -90,6 +107,7 @@ inline void sin_cos_2(double a0, double a1, double s[2], double c[2]) {
     s[lane] = flip[(q >> 1) & 1] * both[q & 1];
     c[lane] = flip[((q + 1) >> 1) & 1] * both[(q + 1) & 1];
   }
+#endif
 }
 
 }  // namespace edwards
