@@ -585,6 +585,9 @@ void World::compute_accelerations(Vec2 gravity) {
   const std::uint32_t* incidence = incidence_.data();
   const auto* load_bytes = reinterpret_cast<const unsigned char*>(loads_.data());
   team.run([&](int m) {
+    // Copies: through the references GCC reloaded both for every body.
+    const unsigned char* const bytes = load_bytes;
+    const std::uint32_t* const entries = incidence;
     const IndexRange r = owned_bodies(m);
     double sum = 0.0;
     for (std::size_t b = r.begin; b < r.end; ++b) {
@@ -593,7 +596,7 @@ void World::compute_accelerations(Vec2 gravity) {
       double torque = 0.0;
       const std::uint32_t last = offset[b + 1];
       for (std::uint32_t e = offset[b]; e < last; ++e) {
-        const auto& load = *reinterpret_cast<const ContactLoad*>(load_bytes + incidence[e]);
+        const auto& load = *reinterpret_cast<const ContactLoad*>(bytes + entries[e]);
         fx += load.fx;
         fy += load.fy;
         torque += load.torque;
