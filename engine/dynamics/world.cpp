@@ -253,9 +253,14 @@ void World::update_vertices(std::size_t begin, std::size_t end) {
   const double* x = state_.r[0].data();
   const double* y = x + n;
   const double* a = y + n;
+  // Locals: place_polygon is a call, after which the members' data would be loaded again.
+  const Vec2* const shapes = shape_vertices_.data();
+  const auto* const local_offset = local_vertex_offset_.data();
+  const auto* const count = vertex_count_.data();
+  Vec2* const out = world_vertices_.data();
+  const auto* const offset = vertex_offset_.data();
   const auto place = [&](std::size_t i, double c, double s) {
-    place_polygon(shape_vertices_.data() + local_vertex_offset_[i], vertex_count_[i],
-                  Vec2{x[i], y[i]}, c, s, world_vertices_.data() + vertex_offset_[i]);
+    place_polygon(shapes + local_offset[i], count[i], Vec2{x[i], y[i]}, c, s, out + offset[i]);
   };
   // Two bodies at a time in lanes (the same bits as one by one).
   std::size_t i = begin;
