@@ -40,7 +40,7 @@ Vec2 protocol_gravity(const ProtocolSpec& protocol, Vec2 rest_gravity, double ta
     }
     case ProtocolKind::kRotatingG: {
       const double a = protocol.omega * tap_time;
-      return rotate(rest_gravity, std::cos(a), std::sin(a));
+      return rotate(rest_gravity, std::cos(a), protocol.clockwise ? -std::sin(a) : std::sin(a));
     }
     case ProtocolKind::kNone:
       break;

@@ -205,7 +205,7 @@ const Keys kTapLoopKeys = {"taps",
                            "max_relaxation"};
 const Keys kNoneOwnKeys = {"duration"};
 const Keys kNegativeGOwnKeys = {"pulse_accel", "pulse_duration", "period"};
-const Keys kRotatingGOwnKeys = {"omega", "frequency", "rest"};
+const Keys kRotatingGOwnKeys = {"omega", "frequency", "rest", "sense"};
 constexpr ProtocolKind kProtocolKinds[] = {ProtocolKind::kNone, ProtocolKind::kNegativeG,
                                            ProtocolKind::kRotatingG};
 
@@ -283,6 +283,10 @@ void read_rotating_g(const Object& protocol, ProtocolSpec& spec) {
     fail(protocol.path("omega"), "missing required key (or give frequency in Hz)");
   }
   spec.rest = protocol.number("rest", Range::kNonNegative, spec.rest);
+  if (protocol.has("sense")) {
+    spec.clockwise = to_choice(protocol.at("sense"), protocol.path("sense"),
+                               {"counterclockwise", "clockwise"}) == 1;
+  }
 }
 
 ProtocolSpec protocol_from(const Object& scene) {

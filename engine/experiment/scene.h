@@ -67,7 +67,10 @@ struct ProtocolSpec {
   double period = 3.0;          // negative_g: s
   double omega = 0.0;           // rotating_g: rad/s (from `omega` or 2 pi `frequency`)
   double rest = 3.0;            // rotating_g: s at rest after each turn
-  int taps = 0;                 // negative_g, rotating_g
+  // rotating_g: the turn's sense. The paper's g(t) = 9.81 (sin wt e_x - cos wt e_y) turns
+  // counter-clockwise; clockwise is its mirror image (x -> -x), for symmetry checks.
+  bool clockwise = false;
+  int taps = 0;  // negative_g, rotating_g
   SettleMode settle = SettleMode::kFixed;
   // The rest criterion (paper: residual motion changes phi by less than 1e-5): over the last
   // `rest_window` seconds phi changed by less than `rest_phi_tolerance` and the grains' rms

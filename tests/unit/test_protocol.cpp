@@ -66,5 +66,19 @@ TEST(Protocol, RotatingGTurnsOnceCounterClockwiseThenRests) {
   EXPECT_DOUBLE_EQ(after.y, -9.81);
 }
 
+TEST(Protocol, RotatingGClockwiseIsTheMirrorImage) {
+  ProtocolSpec p = rotating_g(0.5);
+  const Vec2 rest{0.0, -9.81};
+  ProtocolSpec mirrored = p;
+  mirrored.clockwise = true;
+  for (double t : {0.0, 0.3, 0.5, 1.0, 1.7, 2.5}) {
+    const Vec2 g = protocol_gravity(p, rest, t);
+    const Vec2 m = protocol_gravity(mirrored, rest, t);
+    EXPECT_EQ(m.x, -g.x) << t;  // exactly: only the sine's sign differs
+    EXPECT_EQ(m.y, g.y) << t;
+  }
+  EXPECT_LT(protocol_gravity(mirrored, rest, 0.5).x, 0.0);  // a quarter turn: g towards -x
+}
+
 }  // namespace
 }  // namespace edwards

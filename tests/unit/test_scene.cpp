@@ -462,6 +462,19 @@ TEST(Scene, RotatingGNeedsExactlyOneOfOmegaAndFrequency) {
   EXPECT_EQ(error_field(zero_frequency), "protocol.frequency");
 }
 
+TEST(Scene, RotatingGTurnsCounterClockwiseUnlessTheSenseSaysClockwise) {
+  EXPECT_FALSE(parse_scene(rotating_scene()).protocol.clockwise);
+  EXPECT_FALSE(parse_scene(edited(rotating_scene(), "/protocol/sense", "counterclockwise"))
+                   .protocol.clockwise);
+  EXPECT_TRUE(
+      parse_scene(edited(rotating_scene(), "/protocol/sense", "clockwise")).protocol.clockwise);
+  EXPECT_EQ(error_field(edited(rotating_scene(), "/protocol/sense", "cw")), "protocol.sense");
+  EXPECT_EQ(error_field(edited(rotating_scene(), "/protocol/sense", 1)), "protocol.sense");
+  json negative = example_scene();
+  negative["protocol"]["sense"] = "clockwise";
+  EXPECT_EQ(error_field(negative), "protocol.sense");  // not a key of negative_g
+}
+
 TEST(Scene, RotatingGNeedsALid) {
   EXPECT_EQ(error_field(edited(rotating_scene(), "/box/height", nullptr)), "box.height");
   EXPECT_EQ(error_message(erased(rotating_scene(), "/box/height")),
