@@ -9,10 +9,12 @@ pilot's points as they are. Nothing runs; `scripts/campaign run data/paper-study
 The points (docs/reproduction.md, "The campaign"): both sweeps of scenes/paper at 480 mm, one
 seed per point (the scenes' seed 1) — negative g at g_p = 6 ... 28 m/s^2 (12 points), rotating g
 at f = 0.5 ... 2 turns/s (7 points); the literal 280 mm negative-g box at g_p = 20; and the
-paper's time-step check, g_p = 20 and f = 1.5 again at --check-time-step. Taps: 3000 at
-g_p = 10, 20 and f = 0.5, 1.5 (the paper's 3000-tap findings), 1000 elsewhere, 300 for the
-time-step checks. Priorities: the four 3000-tap points first, then the sweeps from the paper's
-ends inwards, the 280 mm box and the checks last.
+paper's time-step check, g_p = 20 and f = 1.5 again at --check-time-step; and the mirror check,
+f = 1.5 and 2 turned clockwise (`protocol.sense`), whose left-right asymmetry of φ should change
+sign if the turn's sense causes it (docs/reproduction.md, the halves). Taps: 3000 at g_p = 10, 20
+and f = 0.5, 1.5 (the paper's 3000-tap findings), 1000 elsewhere, 300 for the checks.
+Priorities: the four 3000-tap points first, then the sweeps from the paper's ends inwards, the
+mirror check, the 280 mm box and the time-step checks last.
 
 Every point takes the scenes/paper scene and changes only what the study decided: the
 integrator and time step (the time-step study, docs/convergence.md), adaptive settling and,
@@ -40,7 +42,11 @@ def label(x):
     return ("%g" % x).replace(".", "p")
 
 
-def point(kind, width, value, taps, args, time_step=None):
+MIRRORED = [1.5, 2.0]  # rotating g, turned clockwise too
+MIRROR_SUFFIX = "-clockwise"
+
+
+def point(kind, width, value, taps, args, time_step=None, clockwise=False):
     """The scene of one point: scenes/paper's, with the study's decisions."""
     name = (f"negative-g-{width}-a{label(value)}" if kind == "negative-g"
             else f"rotating-g-{width}-f{label(value)}")
@@ -55,6 +61,9 @@ def point(kind, width, value, taps, args, time_step=None):
         scene["protocol"]["max_relaxation"] = args.max_relaxation
     if time_step is not None:
         name += f"-dt{'%g' % dt}"
+    if clockwise:
+        scene["protocol"]["sense"] = "clockwise"
+        name += MIRROR_SUFFIX
     scene["name"] = name
     return name, scene
 
@@ -90,6 +99,8 @@ def main():
     for f in FREQUENCIES:
         taps = 3000 if ("rotating-g", f) in LONG else 1000
         points.append((point("rotating-g", 480, f, taps, args), priority("rotating-g", f)))
+    for f in MIRRORED:
+        points.append((point("rotating-g", 480, f, 300, args, clockwise=True), 60))
     points.append((point("negative-g", 280, 20, 1000, args), 50))
     points.append((point("negative-g", 480, 20, 300, args, check_dt), 40))
     points.append((point("rotating-g", 480, 1.5, 300, args, check_dt), 40))

@@ -15,7 +15,8 @@ halves check (the test square's left and right columns: relative difference of t
 their mean σ over σ_φ √2 — the paper: 0.01 % and within 1 % of 1), the taps measured while not
 at rest, the relaxation's mean and longest, steps per tap and wall time per tap (job.json's runs).
 Then the time-step checks (a point and its `-dtX` twin): `edwards compare --discard auto`'s
-p-values for mean, variance and shape.
+p-values for mean, variance and shape; and the mirror checks (a rotating point and its
+`-clockwise` image): both halves' left-right differences and the same p-values.
 
 `findings`: the paper's findings (docs/reproduction.md, "The comparison with the paper"), each
 with the project's numbers and a verdict by a stated rule: from the report's per-point rows and
@@ -191,6 +192,31 @@ def twin_base(name, names):
     return m.group(1) if m and m.group(1) in names else None
 
 
+def mirror_base(name, names):
+    """The point whose mirror image (turned clockwise, NAME-clockwise) `name` is, or None."""
+    base = name.removesuffix("-clockwise")
+    return base if base != name and base in names else None
+
+
+def mirror_checks(edwards, points, rows):
+    """Each point and its mirror image: the halves' left-right difference of both (a difference
+    the turn's sense makes changes sign) and `edwards compare` of their φ (same statistics)."""
+    by_name = {p.name: p for p in points}
+    checks = []
+    for p in points:
+        base = by_name.get(mirror_base(p.name, by_name))
+        if base and "n" in rows.get(base.name, {}) and "n" in rows.get(p.name, {}):
+            d = json.loads(run([edwards, "compare", base.taps_csv, p.taps_csv, "--discard",
+                                "auto", "--json"]))
+            checks.append({"point": base.name, "mirror": p.name,
+                           "halves_difference_ci95": [rows[base.name]["halves_difference_ci95"],
+                                                      rows[p.name]["halves_difference_ci95"]],
+                           "taps": [rows[base.name]["n"], rows[p.name]["n"]],
+                           "p_mean": d["mean"]["p_value"], "p_variance": d["variance"]["p_value"],
+                           "p_shape": d["shape"]["p_value"]})
+    return checks
+
+
 def time_step_checks(edwards, points):
     by_name = {p.name: p for p in points}
     checks = []
@@ -212,7 +238,7 @@ def fmt_ci(ci, digits=5):
     return f"[{ci[0]:.{digits}f}, {ci[1]:.{digits}f}]"
 
 
-def markdown(rows, checks):
+def markdown(rows, checks, mirrors=()):
     print("| point | taps | dropped (MSER-5) | φ̄ (95 % CI) | σ_φ (95 % CI) | τ_int | χ² p all / "
           "first 100 | halves: Δφ̄ / φ̄ (95 % CI), σ ratio to √2 | not at rest | relaxation mean / max (s) "
           "| steps / tap | wall s / tap |")
@@ -239,6 +265,17 @@ def markdown(rows, checks):
             print(f"| {c['point']} | {c['time_step']:g} vs {c['twin_time_step']:g} | "
                   f"{c['taps'][0]} / {c['taps'][1]} | {c['mean_difference']:+.5f} | "
                   f"{c['std_ratio']:.3f} | {c['p_mean']:.2f} / {c['p_variance']:.2f} / "
+                  f"{c['p_shape']:.2f} |")
+    if mirrors:
+        print()
+        print("| point | mirror (clockwise) | taps | halves Δφ̄ / φ̄ (95 % CI): point, mirror | "
+              "p mean / variance / shape |")
+        print("|---|---|---|---|---|")
+        for c in mirrors:
+            a, b = c["halves_difference_ci95"]
+            print(f"| {c['point']} | {c['mirror']} | {c['taps'][0]} / {c['taps'][1]} | "
+                  f"[{100 * a[0]:+.3f}, {100 * a[1]:+.3f}] %, [{100 * b[0]:+.3f}, "
+                  f"{100 * b[1]:+.3f}] % | {c['p_mean']:.2f} / {c['p_variance']:.2f} / "
                   f"{c['p_shape']:.2f} |")
 
 
@@ -287,10 +324,13 @@ def split_points(points, rows, min_taps):
     excluded, kept = [], []
     for p in points:
         base = twin_base(p.name, names)
+        mirror = mirror_base(p.name, names)
         if p.name.startswith("pilot-"):
             excluded.append((p, "pilot: another run of a sweep point's parameters"))
         elif base:
             excluded.append((p, f"time-step twin of {base} (the report's time-step check)"))
+        elif mirror:
+            excluded.append((p, f"mirror image of {mirror} (the report's mirror check)"))
         else:
             kept.append(p)
     if not kept:
@@ -1038,9 +1078,10 @@ def main():
                 print()
             return 0
     checks = time_step_checks(args.edwards, points)
+    mirrors = mirror_checks(args.edwards, points, {r["point"]: r for r in rows})
     used = compute_used(points)
     if args.markdown:
-        markdown(rows, checks)
+        markdown(rows, checks, mirrors)
         print()
         print(f"Compute: {used['taps']} taps stored; the {used['runs']} recorded runs of the "
               f"points' jobs measured {used['taps_in_runs']} of them in "
@@ -1049,8 +1090,8 @@ def main():
               "version: " + ", ".join(
                   f"{v} {c['taps']} taps" for v, c in used["by_code_version"].items()) + ".")
     else:
-        json.dump({"points": rows, "time_step_checks": checks, "compute": used}, sys.stdout,
-                  indent=1)
+        json.dump({"points": rows, "time_step_checks": checks, "mirror_checks": mirrors,
+                   "compute": used}, sys.stdout, indent=1)
         print()
     return 0
 

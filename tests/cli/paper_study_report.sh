@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # scripts/paper_study.py report on committed job folders (copied): one row per point with the
-# MSER-5 transient, the halves (with the paired interval of their difference) and the cost; a point and its -dtX twin give a time-step check
+# MSER-5 transient, the halves (with the paired interval of their difference) and the cost; a
+# -clockwise image gives a mirror check; a point and its -dtX twin give a time-step check
 # whose p-values are edwards compare's.
 # Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
 set -euo pipefail
@@ -14,6 +15,7 @@ mkdir -p "$TMP/study/points"
 cp -r "$P/negative-g-a10-verlet-5e-05" "$TMP/study/points/a10"
 cp -r "$P/negative-g-a10-gear6-1e-05" "$TMP/study/points/a10-dt1e-05"
 cp -r "$P/rotating-g-f1p5-verlet-5e-05" "$TMP/study/points/f1p5"
+cp -r "$P/rotating-g-f1p5-verlet-5e-05" "$TMP/study/points/f1p5-clockwise"  # its mirror check
 
 python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" > "$TMP/r.json" ||
   fail "report failed"
@@ -21,7 +23,11 @@ python3 - "$TMP/r.json" "$BIN/edwards" "$TMP/study/points" <<'PY' || fail "repor
 import json, subprocess, sys
 d = json.load(open(sys.argv[1]))
 rows = {r["point"]: r for r in d["points"]}
-assert set(rows) == {"a10", "a10-dt1e-05", "f1p5"}, rows.keys()
+assert set(rows) == {"a10", "a10-dt1e-05", "f1p5", "f1p5-clockwise"}, rows.keys()
+(m,) = d["mirror_checks"]  # a copy as the mirror: the same series, so every p is 1
+assert m["point"] == "f1p5" and m["mirror"] == "f1p5-clockwise", m
+assert m["p_mean"] == m["p_variance"] == m["p_shape"] == 1.0, m
+assert m["halves_difference_ci95"][0] == m["halves_difference_ci95"][1], m
 for r in rows.values():
     assert r["taps"] == 210 and r["n"] == 210 - r["discarded"], r
     assert 0.8 < r["phi_mean"] < 0.83 and r["phi_mean_ci95"][0] < r["phi_mean"] < r["phi_mean_ci95"][1]
@@ -42,7 +48,7 @@ PY
 python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" --markdown \
   > "$TMP/r.md" || fail "markdown report failed"
 grep -q "^| a10 | 210 |" "$TMP/r.md" || fail "markdown table: $(head -3 "$TMP/r.md")"
-grep -q "^Compute: 630 taps stored; " "$TMP/r.md" || fail "compute line: $(tail -1 "$TMP/r.md")"
+grep -q "^Compute: 840 taps stored; " "$TMP/r.md" || fail "compute line: $(tail -1 "$TMP/r.md")"
 
 # A left column denser than the right by 0.003 ± 0.0002 in every tap: the paired interval is
 # about that difference (the taps' own scatter cancels), beyond the paper's 0.01 %.
