@@ -316,6 +316,9 @@ struct SnapshotArgs {
 struct SnapshotSource {
   std::string what;  // "as placed", "after tap 150"
   std::optional<std::int32_t> taps_done;
+  // The configuration measured at the end of tap taps_done (a checkpoint taken at a stop may
+  // fall inside a tap: the pile is then moving).
+  bool at_tap_boundary = false;
 };
 
 void write_outputs(const World& world, const SnapshotArgs& args, const SnapshotSource& source) {
@@ -328,6 +331,7 @@ void write_outputs(const World& world, const SnapshotArgs& args, const SnapshotS
     nlohmann::json doc = segregation_to_json(measure_segregation(world));
     doc["time"] = world.time();
     doc["taps_done"] = source.taps_done ? nlohmann::json(*source.taps_done) : nlohmann::json();
+    doc["at_tap_boundary"] = source.at_tap_boundary;
     std::ofstream f(args.segregation_path);
     f << doc.dump() << "\n";
     if (!f) throw std::runtime_error("cannot write " + args.segregation_path);
@@ -345,8 +349,12 @@ int snapshot(const SnapshotArgs& args) {
     auto restored = [&](Run& run, std::span<const StoredCheckpoint> newest_first) {
       const Resumption r = run.restore_newest(newest_first);
       if (!r.checkpoint_tap) throw std::runtime_error(args.input + ": no checkpoint to restore");
+      const Checkpoint restored_state = run.tapping().checkpoint();
+      const bool boundary = restored_state.prepared && restored_state.phase_step == 0;
       write_outputs(run.world(), args,
-                    {"after tap " + std::to_string(*r.checkpoint_tap), r.checkpoint_tap});
+                    {(boundary ? "after tap " : "inside the tap after tap ") +
+                         std::to_string(*r.checkpoint_tap),
+                     r.checkpoint_tap, boundary});
       return 0;
     };
     if (is_run) {
@@ -365,7 +373,7 @@ int snapshot(const SnapshotArgs& args) {
     }
     const Scene scene = load_scene_file(args.input);
     const World world = build_world(scene);
-    write_outputs(world, args, {"as placed", std::nullopt});
+    write_outputs(world, args, {"as placed", std::nullopt, false});
     return 0;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "edwards: invalid scene %s: %s\n", args.input.c_str(), e.what());
@@ -419,7 +427,8 @@ void add_run_command(CLI::App& app) {
   auto* vtp = s->add_option("--out", snap->out_path, "Output .vtp file");
   auto* seg = s->add_option("--segregation", snap->segregation_path,
                             "Output JSON: cumulative small and large grains below each height "
-                            "(heights, small_below, large_below; time, taps_done)");
+                            "(heights, small_below, large_below; time, taps_done, "
+                            "at_tap_boundary)");
   s->callback([snap, vtp, seg]() {
     if (vtp->count() == 0 && seg->count() == 0) throw CLI::RequiredError("--out or --segregation");
     throw CLI::RuntimeError(snapshot(*snap));

@@ -758,8 +758,13 @@ def finding_segregation(edwards, points, rows, tmp):
         run([edwards, "snapshot", p.folder, "--segregation", out])
         with open(out) as f:
             d = json.load(f)
+        if not d["at_tap_boundary"]:  # stopped inside a tap: the pile is moving
+            per_point.append({"point": p.name, "taps_done": d["taps_done"], "p_value": None,
+                              "skipped": "its checkpoint lies inside a tap"})
+            continue
         per_point.append({"point": p.name, "taps_done": d["taps_done"], **segregation_test(d)})
     tested = [q for q in per_point if q["p_value"] is not None]
+    skipped = [q["point"] for q in per_point if q.get("skipped")]
     if not tested:
         return {"project": "no point has a checkpoint yet", "verdict": UNDECIDED, "points": []}
     k = sum(q["p_value"] < 0.05 for q in tested)
@@ -769,7 +774,8 @@ def finding_segregation(edwards, points, rows, tmp):
             f"{tested[0]['bins']} height bins of the interior: small share "
             f"{min(shares):.2f} … {max(shares):.2f} (pile {tested[0]['small_share']:.3f}); "
             f"χ² homogeneity p {min(q['p_value'] for q in tested):.3f} … "
-            f"{max(q['p_value'] for q in tested):.2f}, below 5 % at {k} of {len(tested)}")
+            f"{max(q['p_value'] for q in tested):.2f}, below 5 % at {k} of {len(tested)}" +
+            (f"; not tested (checkpoint inside a tap): {', '.join(skipped)}" if skipped else ""))
     n_min = min(rows[q["point"]].get("n", 0) for q in tested)
     return {"project": text, "verdict": gated(more_than_chance(k, len(tested)), n_min),
             "points": per_point}

@@ -252,6 +252,7 @@ a, ref = (json.load(open(f)) for f in sys.argv[1:])
 assert a["taps_done"] == ref["taps_done"] == 200, (a["taps_done"], ref["taps_done"])
 assert a == ref, (a, ref)
 assert a["small_below"][-1] == 12 and a["large_below"][-1] == 12, a
+assert a["at_tap_boundary"] is True, a  # a finished point's checkpoint is its last tap's
 PY
 
 # Damaged folders: refused naming the file, nothing written (not even a new database).

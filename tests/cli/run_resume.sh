@@ -122,7 +122,7 @@ sqlite3 seg.sqlite 'select segregation from taps where tap = 4' > tap4.json
 python3 - run_profile.json tap4.json <<'PY' || fail "segregation profile: $(cat run_profile.json)"
 import json, sys
 run, tap = (json.load(open(f)) for f in sys.argv[1:])
-assert run["taps_done"] == 4, run["taps_done"]
+assert run["taps_done"] == 4 and run["at_tap_boundary"] is True, run
 for k in ("heights", "small_below", "large_below"):
     assert run[k] == tap[k], k
 assert run["small_below"][-1] == 30 and run["large_below"][-1] == 30, run
