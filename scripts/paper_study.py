@@ -1015,7 +1015,8 @@ def comparison_text(c):
                                          "no comparison"))
         for k in v["comparisons"]:
             a, b = k.get("a"), k.get("b")
-            parts.append(f"{m}: {a} vs {b}: p = {pm(k.get('p_value'), None, 3)}, Mahalanobis "
+            fit = "one joint fit" if k.get("joint") else "separate fits"
+            parts.append(f"{m} ({fit}): {a} vs {b}: p = {pm(k.get('p_value'), None, 3)}, Mahalanobis "
                          f"{pm(k.get('mahalanobis'), None, 2)}, z(N z̄/V_g) "
                          f"{pm(k.get('z_nz_over_vg'), None, 1)}, z(β0) "
                          f"{pm(k.get('z_beta0'), None, 1)}, max curve z "

@@ -166,10 +166,14 @@ json protocol_independence_json(const ProtocolIndependence& p) {
     if (f.error) j["error"] = *f.error;
     out["protocols"].push_back(j);
   }
+  if (p.joint_error) out["joint_error"] = *p.joint_error;
   for (const ProtocolComparison& c : p.comparisons) {
     out["comparisons"].push_back(
         {{"a", c.a},
          {"b", c.b},
+         {"joint", c.joint},
+         {"nz_over_vg_difference", number(c.nz_over_vg_difference)},
+         {"beta0_difference", number(c.beta0_difference)},
          {"z_nz_over_vg", number(c.z_nz_over_vg)},
          {"z_beta0", number(c.z_beta0)},
          {"mahalanobis", number(c.mahalanobis)},

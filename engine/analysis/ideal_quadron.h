@@ -79,4 +79,29 @@ struct QuadronFit {
 std::optional<QuadronFit> fit_ideal_quadron(const std::vector<QuadronPoint>& points,
                                             const PackingLimits& limits, std::string* error);
 
+/// One (N z̄/V_g, β0) per group of points, fitted together: the same generalised least
+/// squares as fit_ideal_quadron, with the residual covariance taken over all points at once,
+/// so that what groups share (every β_rel shares the reference's sample) correlates their
+/// parameters instead of counting twice in a comparison.
+struct GroupedQuadronFit {
+  std::vector<double> nz_over_vg;  ///< by group
+  std::vector<double> beta0;
+  /// Row-major, 2G × 2G, in the order (N z̄/V_g, β0) of group 0, then group 1, …
+  std::vector<double> covariance;
+  double residual_rms = 0.0;
+  double chi2 = 0.0;
+  int dof = 0;  ///< points - 2G
+  int points = 0;
+  bool correlated = false;
+};
+
+/// `group[i]` in [0, G) for every point, G = start_nz.size() (≥ 2 points in each group);
+/// start_nz and start_beta0: the starting parameters of each group (its own fit's).
+std::optional<GroupedQuadronFit> fit_ideal_quadron_groups(const std::vector<QuadronPoint>& points,
+                                                          const std::vector<std::size_t>& group,
+                                                          const std::vector<double>& start_nz,
+                                                          const std::vector<double>& start_beta0,
+                                                          const PackingLimits& limits,
+                                                          std::string* error);
+
 }  // namespace edwards::analysis
