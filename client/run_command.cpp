@@ -310,6 +310,18 @@ struct SnapshotArgs {
   std::string input;
   std::string out_path;
   std::string segregation_path;
+  bool prepared = false;  // a scene: poured and settled as before its first tap
+};
+
+// Stops a tapping run at its first checkpoint: the one taken when pouring and settling ends.
+class StopAtFirstCheckpoint : public TapSink {
+ public:
+  explicit StopAtFirstCheckpoint(std::atomic<bool>& stop) : stop_(stop) {}
+  void on_tap(const TapRecord&) override {}
+  void on_checkpoint(std::int32_t, const std::string&) override { stop_ = true; }
+
+ private:
+  std::atomic<bool>& stop_;
 };
 
 // What a snapshot was taken of: printed, and kept in the segregation document.
@@ -372,6 +384,28 @@ int snapshot(const SnapshotArgs& args) {
       return restored(run, newest_first);
     }
     const Scene scene = load_scene_file(args.input);
+    if (args.prepared) {
+      if (scene.protocol.kind == ProtocolKind::kNone) {
+        throw SceneError("protocol.kind",
+                         "--prepared pours and settles as before the first tap; protocol "
+                         "\"none\" has no taps");
+      }
+      // The same code path as every tapping run: the pile its first tap starts from.
+      Run run(scene);
+      std::atomic<bool> stop{false};
+      StopAtFirstCheckpoint sink(stop);
+      TappingOptions options;
+      options.sinks.push_back(&sink);
+      options.stop = &stop;
+      run.tapping().run(options);
+      if (!run.tapping().prepared()) throw std::runtime_error(args.input + ": not prepared");
+      const bool at_rest = run.tapping().prepared_at_rest().value_or(false);
+      write_outputs(run.world(), args,
+                    {at_rest ? "prepared (poured and settled, at rest)"
+                             : "prepared (poured, settling hit protocol.preparation_time)",
+                     0, true});
+      return 0;
+    }
     const World world = build_world(scene);
     write_outputs(world, args, {"as placed", std::nullopt, false});
     return 0;
@@ -429,8 +463,16 @@ void add_run_command(CLI::App& app) {
                             "Output JSON: cumulative small and large grains below each height "
                             "(heights, small_below, large_below; time, taps_done, "
                             "at_tap_boundary)");
-  s->callback([snap, vtp, seg]() {
+  auto* prepared = s->add_flag("--prepared", snap->prepared,
+                               "With a scene: pour and settle it as before its first tap "
+                               "(taps_done 0), instead of the configuration as placed");
+  s->callback([snap, vtp, seg, prepared]() {
     if (vtp->count() == 0 && seg->count() == 0) throw CLI::RequiredError("--out or --segregation");
+    if (prepared->count() > 0 &&
+        (snap->input.ends_with(".sqlite") || std::filesystem::is_directory(snap->input))) {
+      throw CLI::ValidationError("--prepared",
+                                 "needs a scene file (SCENE.json), not a run or folder");
+    }
     throw CLI::RuntimeError(snapshot(*snap));
   });
 }

@@ -255,6 +255,34 @@ assert a["small_below"][-1] == 12 and a["large_below"][-1] == 12, a
 assert a["at_tap_boundary"] is True, a  # a finished point's checkpoint is its last tap's
 PY
 
+# segregation/NAME.csv: the prepared pile (taps_done 0, what `edwards snapshot SCENE --prepared`
+# writes) and every exported configuration at a tap's end, the last one the folder's; sorted,
+# no taps_done twice, each configuration counting every grain; committed with the points.
+e snapshot clone/camp/points/a/scene.json --prepared --segregation a-prep.json > /dev/null ||
+  fail "snapshot --prepared of a"
+python3 - clone/camp/segregation/a.csv a-prep.json a-seg.json <<'PY' ||
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+prep, last = (json.load(open(f)) for f in sys.argv[2:])
+by = {}
+for r in rows:
+    by.setdefault(int(r["taps_done"]), []).append(r)
+taps = [int(r["taps_done"]) for r in rows]
+assert taps == sorted(taps), taps
+assert 0 in by and 200 in by and len(by) >= 3, sorted(by)
+for t, doc in ((0, prep), (200, last)):
+    got = by[t]
+    assert [float(r["height"]) for r in got] == doc["heights"], t
+    assert [int(r["small_below"]) for r in got] == doc["small_below"], t
+    assert [int(r["large_below"]) for r in got] == doc["large_below"], t
+    assert float(got[0]["time"]) == doc["time"], t
+for t, got in by.items():
+    assert int(got[-1]["small_below"]) == 12 and int(got[-1]["large_below"]) == 12, t
+PY
+  fail "segregation/a.csv: $(head -3 clone/camp/segregation/a.csv)"
+git -C clone ls-files --error-unmatch camp/segregation/a.csv camp/segregation/b.csv > /dev/null ||
+  fail "the profiles are not committed"
+
 # Damaged folders: refused naming the file, nothing written (not even a new database).
 cp -r rt-a bad
 python3 - bad/checkpoint.bin <<'PY'

@@ -127,6 +127,24 @@ for k in ("heights", "small_below", "large_below"):
     assert run[k] == tap[k], k
 assert run["small_below"][-1] == 30 and run["large_below"][-1] == 30, run
 PY
+# --prepared: the scene poured and settled as before its first tap, the configuration of the
+# run's tap-0 checkpoint (the later ones deleted so that snapshot restores it).
+"$bin/edwards" snapshot seg_scene.json --prepared --segregation prepared.json > prep.log 2>&1 ||
+  fail "snapshot --prepared: $(cat prep.log)"
+python3 -c 'import json, sys; s = json.load(open(sys.argv[1])); s["protocol"]["taps"] = 1
+json.dump(s, sys.stdout)' seg_scene.json > seg1_scene.json
+"$bin/edwards" run seg1_scene.json --out seg0.sqlite > /dev/null 2>&1 || fail "one-tap run"
+sqlite3 seg0.sqlite 'delete from checkpoints where tap > 0'
+"$bin/edwards" snapshot seg0.sqlite --segregation tap0.json > /dev/null || fail "snapshot of tap 0"
+python3 - prepared.json tap0.json <<'PY' || fail "prepared profile: $(cat prepared.json)"
+import json, sys
+prepared, tap0 = (json.load(open(f)) for f in sys.argv[1:])
+assert prepared["taps_done"] == 0 and prepared["at_tap_boundary"] is True, prepared
+assert prepared == tap0, (prepared, tap0)
+PY
+"$bin/edwards" snapshot seg.sqlite --prepared --segregation x.json > prep_bad.log 2>&1 &&
+  fail "--prepared of a run file"
+grep -q -- "--prepared" prep_bad.log || fail "--prepared of a run file: $(cat prep_bad.log)"
 "$bin/edwards" snapshot seg.sqlite > none.log 2>&1 && fail "snapshot without an output"
 grep -q -- "--out or --segregation" none.log || fail "no output: $(cat none.log)"
 echo "run_resume: ok"
