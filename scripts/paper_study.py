@@ -746,39 +746,102 @@ def segregation_test(d):
             "small_share_by_bin": [s / (s + l) for s, l in bins]}
 
 
+def read_profiles(path):
+    """A campaign's segregation/POINT.csv (docs/campaign.md) -> {taps_done: profile} with the
+    profile as `edwards snapshot --segregation` gives it; {} when there is no such file."""
+    out = {}
+    if not os.path.exists(path):
+        return out
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            d = out.setdefault(int(r["taps_done"]), {"taps_done": int(r["taps_done"]),
+                                                      "time": float(r["time"]), "heights": [],
+                                                      "small_below": [], "large_below": []})
+            d["heights"].append(float(r["height"]))
+            d["small_below"].append(int(r["small_below"]))
+            d["large_below"].append(int(r["large_below"]))
+    return out
+
+
+def pooled(tests):
+    """Σχ² over independent tests with Σ dof: one p-value for a group of points."""
+    chi2, dof = sum(t["chi2"] for t in tests), sum(t["dof"] for t in tests)
+    return {"chi2": chi2, "dof": dof, "p_value": chi2_sf(chi2, dof) if dof else None}
+
+
 def finding_segregation(edwards, points, rows, tmp):
-    """The paper's segregation check on each point's last configuration (its folder's
-    checkpoint.bin, `edwards snapshot --segregation`): segregation_test per point; rejected
-    when more points reject at 5 % than chance explains."""
+    """The paper's segregation check. Each point's last configuration at a tap's end (the
+    newest in the campaign's segregation/POINT.csv, else its folder's checkpoint by `edwards
+    snapshot --segregation`) gets segregation_test; so does the pile it started from (taps_done
+    0 in that file: `snapshot --prepared`), the calibration of the test on a pile no tap has
+    touched. Per protocol the points' χ² are pooled (the piles' histories differ: independent
+    tests); a protocol is segregated when its pooled p is below 5 % divided by the number of
+    protocols, and the profiles changed in time when, besides, its prepared piles' pooled p is
+    not."""
     per_point = []
     for p in points:
-        if not os.path.exists(os.path.join(p.folder, "checkpoint.bin")):
+        profiles = read_profiles(os.path.join(os.path.dirname(os.path.dirname(p.folder)),
+                                              "segregation", p.name + ".csv"))
+        later = [t for t in profiles if t > 0]
+        if later:
+            d = profiles[max(later)]
+            d["at_tap_boundary"] = True  # the campaign records only configurations at a tap's end
+        elif os.path.exists(os.path.join(p.folder, "checkpoint.bin")):
+            out = os.path.join(tmp, f"{p.name}-segregation.json")
+            run([edwards, "snapshot", p.folder, "--segregation", out])
+            with open(out) as f:
+                d = json.load(f)
+        else:
             continue
-        out = os.path.join(tmp, f"{p.name}-segregation.json")
-        run([edwards, "snapshot", p.folder, "--segregation", out])
-        with open(out) as f:
-            d = json.load(f)
+        q = {"point": p.name, "protocol": p.protocol, "parameter": p.parameter,
+             "taps_done": d["taps_done"], "configurations": len(later)}
+        if 0 in profiles:
+            q["prepared"] = segregation_test(profiles[0])
         if not d["at_tap_boundary"]:  # stopped inside a tap: the pile is moving
-            per_point.append({"point": p.name, "taps_done": d["taps_done"], "p_value": None,
-                              "skipped": "its checkpoint lies inside a tap"})
-            continue
-        per_point.append({"point": p.name, "taps_done": d["taps_done"], **segregation_test(d)})
+            q.update({"p_value": None, "skipped": "its checkpoint lies inside a tap"})
+        else:
+            q.update(segregation_test(d))
+        per_point.append(q)
     tested = [q for q in per_point if q["p_value"] is not None]
     skipped = [q["point"] for q in per_point if q.get("skipped")]
     if not tested:
         return {"project": "no point has a checkpoint yet", "verdict": UNDECIDED, "points": []}
-    k = sum(q["p_value"] < 0.05 for q in tested)
-    shares = [s for q in tested for s in q["small_share_by_bin"]]
+    protocols = sorted({q["protocol"] for q in tested})
+    level = 0.05 / len(protocols)
+    groups, parts, segregated = {}, [], []
+    for proto in protocols:
+        mine = [q for q in tested if q["protocol"] == proto]
+        g = pooled(mine)
+        # One prepared pile per distinct preparation: points of one protocol and box share it.
+        prepared = {json.dumps(q["prepared"]["small_share_by_bin"]): q["prepared"]
+                    for q in mine if "prepared" in q}
+        g["prepared"] = pooled(list(prepared.values())) if prepared else None
+        bins = min(len(q["small_share_by_bin"]) for q in mine)
+        g["mean_small_share_by_bin"] = [statistics.fmean(q["small_share_by_bin"][b] for q in mine)
+                                        for b in range(bins)]
+        g["points"], g["rejected"] = len(mine), sum(q["p_value"] < 0.05 for q in mine)
+        groups[proto] = g
+        if g["p_value"] < level:
+            segregated.append(proto)
+        prep = g["prepared"]
+        parts.append(
+            f"{proto}: pooled χ² {g['chi2']:.1f} for {g['dof']} dof, p = {g['p_value']:.2g} "
+            f"({g['rejected']} of {g['points']} points below 5 %); small share by height bin, "
+            f"mean over the points, floor to surface: "
+            + " ".join(f"{x:.2f}" for x in g["mean_small_share_by_bin"])
+            + (f"; the prepared pile{'s' if len(prepared) > 1 else ''}: χ² {prep['chi2']:.1f} "
+               f"for {prep['dof']} dof, p = {prep['p_value']:.2g}" if prep else
+               "; no prepared pile recorded"))
     text = (f"last configuration of {len(tested)} points (after "
             f"{min(q['taps_done'] for q in tested)}–{max(q['taps_done'] for q in tested)} taps), "
-            f"{tested[0]['bins']} height bins of the interior: small share "
-            f"{min(shares):.2f} … {max(shares):.2f} (pile {tested[0]['small_share']:.3f}); "
-            f"χ² homogeneity p {min(q['p_value'] for q in tested):.3f} … "
-            f"{max(q['p_value'] for q in tested):.2f}, below 5 % at {k} of {len(tested)}" +
+            f"{tested[0]['bins']} height bins of the interior (pile's small share "
+            f"{tested[0]['small_share']:.3f}); " + "; ".join(parts) +
+            (f"; segregated (pooled p < {level:.3g}): {', '.join(segregated)}" if segregated
+             else "") +
             (f"; not tested (checkpoint inside a tap): {', '.join(skipped)}" if skipped else ""))
     n_min = min(rows[q["point"]].get("n", 0) for q in tested)
-    return {"project": text, "verdict": gated(more_than_chance(k, len(tested)), n_min),
-            "points": per_point}
+    return {"project": text, "verdict": gated(bool(segregated), n_min), "points": per_point,
+            "protocols": groups, "segregated": segregated}
 
 
 PARAMETER_LABELS = {"negative_g": "pulse acceleration (m/s²)",
@@ -958,13 +1021,16 @@ def findings_markdown(res, rows, figures, docs_dir):
           "whose Δφ̄ 95 % interval (paired, autocorrelation-corrected) lies beyond ±0.01 % "
           f"disagrees; agreement is decided at points with ≥ {PAPER_TAPS} taps: all within both "
           "tolerances. (10) Each analysed "
-          "point's last configuration (`edwards snapshot FOLDER --segregation`): a χ² test of "
+          "point's last configuration at a tap's end (the newest of the campaign's "
+          "segregation/POINT.csv, else `edwards snapshot FOLDER --segregation`): a χ² test of "
           "one small-grain share in every height bin of "
           f"{SEGREGATION_BIN} largest diameters, the lowest and the highest diameter of the pile "
           "left out (there the centroids' heights differ by size: geometry, not segregation); "
-          "rejected (segregated) when more points reject at 5 % than chance explains. The paper "
-          "also saw the curves unchanged in time; one configuration per point does not test "
-          "that.")
+          "the χ² of a protocol's points pooled (Σχ² for Σ dof); a protocol is segregated when "
+          "its pooled p is below 5 % over the number of protocols. The same test of the pile "
+          "the points started from (taps_done 0, `edwards snapshot SCENE --prepared`) is the "
+          "calibration, and its passing while the tapped piles fail says the profile changed "
+          "in time.")
     if "series" in res:
         print()
         print("Per series (kde / logistic; β = β_rel + β0 in m⁻²; predictions of each "

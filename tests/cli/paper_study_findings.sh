@@ -35,6 +35,29 @@ edit("rotating-g-f1", "frequency", 1.0)
 edit("rotating-g-f2", "frequency", 2.0)
 PY
 
+# Segregation profiles as a campaign keeps them (segregation/POINT.csv, docs/campaign.md) for
+# two points: the prepared pile (taps_done 0) and the folder's configuration; rotating-g-f1p5's
+# last one replaced by a sorted pile (small grains below), which its protocol's pooled test must
+# find. The other points fall back to their folder's checkpoint.
+mkdir -p "$TMP/study/segregation"
+for pt in negative-g-a10 rotating-g-f1p5; do
+  "$BIN/edwards" snapshot "$P/$pt/scene.json" --prepared --segregation "$TMP/$pt-0.json" >/dev/null
+  "$BIN/edwards" snapshot "$P/$pt" --segregation "$TMP/$pt-n.json" > /dev/null
+  python3 - "$TMP/$pt-0.json" "$TMP/$pt-n.json" "$pt" > "$TMP/study/segregation/$pt.csv" <<'PY'
+import json, sys
+print("taps_done,time,height,small_below,large_below")
+for path in sys.argv[1:3]:
+    d = json.load(open(path))
+    if sys.argv[3] == "rotating-g-f1p5" and d["taps_done"]:
+        n, m, k = d["small_below"][-1], d["large_below"][-1], len(d["heights"])
+        d["small_below"] = [min(n, round(2 * n * i / k)) for i in range(k)]  # all in the lower half
+        d["large_below"] = [max(0, round(m * (2 * i / k - 1))) for i in range(k)]
+        d["small_below"][-1], d["large_below"][-1] = n, m
+    for h, a, b in zip(d["heights"], d["small_below"], d["large_below"]):
+        print(f"{d['taps_done']},{d['time']!r},{h!r},{a},{b}")
+PY
+done
+
 python3 "$SRC/scripts/paper_study.py" findings "$TMP/study" --edwards "$BIN/edwards" \
   --json "$TMP/f.json" --figures "$TMP/fig" --markdown > "$TMP/f.md" 2> "$TMP/err" ||
   fail "findings failed: $(cat "$TMP/err")"
@@ -98,8 +121,19 @@ PY
 python3 - "$TMP/f.json" "$SRC/scripts/paper_study.py" <<'PY' || fail "segregation"
 import importlib.util, json, sys
 d = json.load(open(sys.argv[1]))
-tested = [q for q in d["findings"]["10"]["points"]]
+f10 = d["findings"]["10"]
+tested = [q for q in f10["points"]]
 assert len(tested) == 6 and all(0 <= q["p_value"] <= 1 for q in tested), tested
+by = {q["point"]: q for q in tested}
+assert "prepared" in by["negative-g-a10"] and "prepared" in by["rotating-g-f1p5"], by
+assert by["negative-g-a10"]["configurations"] == 1 and "prepared" not in by["negative-g-a20"]
+assert by["rotating-g-f1p5"]["p_value"] < 1e-6, by["rotating-g-f1p5"]  # the sorted pile
+for proto, g in f10["protocols"].items():
+    mine = [q for q in tested if q["protocol"] == proto]
+    assert abs(g["chi2"] - sum(q["chi2"] for q in mine)) < 1e-9 and g["dof"] == sum(
+        q["dof"] for q in mine), (proto, g)
+    assert g["prepared"] is None or g["prepared"]["dof"] == mine[0]["dof"], g
+assert "rotating_g" in f10["segregated"] and f10["verdict"] == "disagrees", f10["segregated"]
 spec = importlib.util.spec_from_file_location("paper_study", sys.argv[2])
 m = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(m)
