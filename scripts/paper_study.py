@@ -572,10 +572,13 @@ def findings(edwards, points, rows, min_taps, figures_dir=None, tmp=None):
     f[3] = finding_normality(analysed + comparison, rows)
     f[9] = finding_halves(analysed + comparison, rows)
     f[10] = finding_segregation(edwards, analysed + comparison, rows, tmp)
+    segregation_profiles = f[10].pop("_profiles")
     result["findings"] = f
     result["figures"] = []
     if len(analysed) < 2:
         result["reference"] = None
+        if figures_dir:
+            result["figures"] = draw_segregation(edwards, figures_dir, segregation_profiles, tmp)
         return result
     reference = middle(analysed, rows)  # the middle of the V range: it overlaps the most others
     names = series_names(analysed)
@@ -664,7 +667,8 @@ def findings(edwards, points, rows, min_taps, figures_dir=None, tmp=None):
                         for p in analysed]
     if figures_dir:
         result["figures"] = draw_figures(edwards, figures_dir, analysed, rows, reference, names,
-                                         tmp)
+                                         tmp) + draw_segregation(edwards, figures_dir,
+                                                                 segregation_profiles, tmp)
     return result
 
 
@@ -777,8 +781,8 @@ def finding_segregation(edwards, points, rows, tmp):
     touched. Per protocol the points' χ² are pooled (the piles' histories differ: independent
     tests); a protocol is segregated when its pooled p is below 5 % divided by the number of
     protocols, and the profiles changed in time when, besides, its prepared piles' pooled p is
-    not."""
-    per_point = []
+    not. "_profiles" (popped before output): the configurations tested, for the figure."""
+    per_point, chosen = [], {}
     for p in points:
         profiles = read_profiles(os.path.join(os.path.dirname(os.path.dirname(p.folder)),
                                               "segregation", p.name + ".csv"))
@@ -795,6 +799,8 @@ def finding_segregation(edwards, points, rows, tmp):
             continue
         q = {"point": p.name, "protocol": p.protocol, "parameter": p.parameter,
              "taps_done": d["taps_done"], "configurations": len(later)}
+        chosen[p.name] = {"last": d if d["at_tap_boundary"] else None,
+                          "prepared": profiles.get(0)}
         if 0 in profiles:
             q["prepared"] = segregation_test(profiles[0])
         if not d["at_tap_boundary"]:  # stopped inside a tap: the pile is moving
@@ -805,7 +811,8 @@ def finding_segregation(edwards, points, rows, tmp):
     tested = [q for q in per_point if q["p_value"] is not None]
     skipped = [q["point"] for q in per_point if q.get("skipped")]
     if not tested:
-        return {"project": "no point has a checkpoint yet", "verdict": UNDECIDED, "points": []}
+        return {"project": "no point has a checkpoint yet", "verdict": UNDECIDED, "points": [],
+                "_profiles": {}}
     protocols = sorted({q["protocol"] for q in tested})
     level = 0.05 / len(protocols)
     groups, parts, segregated = {}, [], []
@@ -840,8 +847,15 @@ def finding_segregation(edwards, points, rows, tmp):
              else "") +
             (f"; not tested (checkpoint inside a tap): {', '.join(skipped)}" if skipped else ""))
     n_min = min(rows[q["point"]].get("n", 0) for q in tested)
+    by_protocol = {}
+    for q in tested:
+        c = by_protocol.setdefault(q["protocol"], {"prepared": {}, "last": []})
+        c["last"].append(chosen[q["point"]]["last"])
+        if chosen[q["point"]]["prepared"]:
+            prepared = chosen[q["point"]]["prepared"]
+            c["prepared"][json.dumps(prepared["small_below"])] = prepared  # one per pile
     return {"project": text, "verdict": gated(bool(segregated), n_min), "points": per_point,
-            "protocols": groups, "segregated": segregated}
+            "protocols": groups, "segregated": segregated, "_profiles": by_protocol}
 
 
 PARAMETER_LABELS = {"negative_g": "pulse acceleration (m/s²)",
@@ -885,6 +899,41 @@ def draw_figures(edwards, out, analysed, rows, reference, names, tmp):
     return sorted(written, key=lambda p: (not p.endswith(".png"),
                                           order.index(os.path.basename(p).split("-")[0]
                                                       .split(".")[0]), p))
+
+
+def draw_segregation(edwards, out, by_protocol, tmp):
+    """`edwards plot --profiles` of finding 10's configurations: per protocol the pile(s) the
+    points started from and the points' last configurations (the curves are means over each
+    set). Returns the paths written, PNG first."""
+    campaign = load_campaign_module()
+    args = [edwards, "plot", "--figures", "segregation", "--out", out]
+    for proto, c in sorted(by_protocol.items()):
+        for stage, configs in (("prepared", list(c["prepared"].values())), ("tapped", c["last"])):
+            configs = [d for d in configs if d]
+            if not configs:
+                continue
+            path = os.path.join(tmp, f"profiles-{proto}-{stage}.csv")
+            with open(path, "w") as f:
+                f.write(campaign.PROFILE_HEADER + "\n")
+                for d in configs:
+                    f.write("".join(r + "\n" for r in campaign.profile_rows(d)))
+            label = proto.replace("_", " ") + f", {stage} ({len(configs)})"
+            args += ["--profiles", f"{label}={path}"]
+    if "--profiles" not in args:
+        return []
+    return sorted(run(args).split(), key=lambda p: not p.endswith(".png"))
+
+
+def load_campaign_module():
+    """scripts/campaign as a module: the profile file's format has its one home there."""
+    import importlib.machinery
+    import importlib.util
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "campaign")
+    loader = importlib.machinery.SourceFileLoader("campaign", path)
+    spec = importlib.util.spec_from_loader("campaign", loader)
+    module = importlib.util.module_from_spec(spec)
+    loader.exec_module(module)
+    return module
 
 
 def clean(x):

@@ -4,7 +4,8 @@ passes its own path as --edwards; every number of a figure that the analysis com
 from `edwards analyze --json --curves` of that binary, never from a second implementation.
 
 Inputs: --series NAME=PATH (a tap CSV or an `edwards run --out` run file) or, with --server,
---jobs ID,ID. Output: DIR/FIGURE.png, DIR/FIGURE.svg and DIR/FIGURE.json (the plotted data).
+--jobs ID,ID; --profiles NAME=PATH (a campaign's segregation/POINT.csv) for the segregation
+figure only. Output: DIR/FIGURE.png, DIR/FIGURE.svg and DIR/FIGURE.json (the plotted data).
 """
 import argparse
 import csv
@@ -28,6 +29,7 @@ FIGURES = ["phi_tap", "phi_parameter", "densities", "q_v", "beta_phi", "ln_z", "
 # so that the pixel size of each PNG is known: WIDTH x HEIGHT x DPI.
 WIDTH, HEIGHT, DPI = 3.4, 2.6, 300
 STRESS = ["sxx", "sxy", "syx", "syy"]
+PROFILE_COLUMNS = ["taps_done", "time", "height", "small_below", "large_below"]
 
 
 class PlotError(Exception):
@@ -77,6 +79,35 @@ def read_csv_series(name, path):
             row["tap"] = int(row["tap"]) if row.get("tap") is not None else k
             rows.append(row)
     return Series(name, rows, csv_path=path)
+
+
+def read_profiles(name, path):
+    """Segregation profiles in a campaign's segregation/POINT.csv columns (docs/campaign.md):
+    one configuration per block of rows whose heights start again at 0, so a file may hold
+    several configurations of one tap count (several points' last ones)."""
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        if reader.fieldnames != PROFILE_COLUMNS:
+            raise PlotError(f"--profiles {name}={path}: the header is not "
+                            f"{','.join(PROFILE_COLUMNS)}")
+        rows = []
+        for k, r in enumerate(reader, start=2):
+            try:
+                tap, h = int(r["taps_done"]), float(r["height"])
+                small, large = int(r["small_below"]), int(r["large_below"])
+            except (TypeError, ValueError):
+                raise PlotError(f"--profiles {name}={path}: line {k}: not numbers")
+            if h == 0.0 or not rows:
+                rows.append({"tap": tap, "phi": None,
+                             "segregation": {"heights": [], "small_below": [],
+                                             "large_below": []}})
+            seg = rows[-1]["segregation"]
+            seg["heights"].append(h)
+            seg["small_below"].append(small)
+            seg["large_below"].append(large)
+    if not rows:
+        raise PlotError(f"--profiles {name}={path}: no profile")
+    return Series(name, rows)
 
 
 def read_run_file(name, path):
@@ -164,6 +195,17 @@ def load_series(args, work):
     names = [s.name for s in series]
     if len(set(names)) != len(names):
         raise PlotError("--series: two series have the same name")
+    profiles = []
+    for spec in args.profiles:
+        name, sep, path = spec.partition("=")
+        if not sep or not name or not path:
+            raise PlotError(f"--profiles: expected NAME=PATH, got '{spec}'")
+        if not os.path.exists(path):
+            raise PlotError(f"--profiles {name}: no file {path}")
+        if name in names or name in [q.name for q in profiles]:
+            raise PlotError(f"--profiles {name}: the name of another series")
+        profiles.append(read_profiles(name, path))
+    args.profile_series = profiles
     for spec in args.parameter:
         name, sep, value = spec.partition("=")
         match = [s for s in series if s.name == name or s.name == "jobs/" + name]
@@ -503,10 +545,20 @@ def fig_stress(ctx):
 
 
 def fig_segregation(ctx):
-    fig, (ax,) = new_figure()
+    fig = plt.figure(figsize=(WIDTH, HEIGHT * 1.8), dpi=DPI, layout="constrained")
+    # The legend gets its own row over both panels (long names would squeeze one panel).
+    axes = fig.subplot_mosaic([["key", "key"], ["below", "diff"]], height_ratios=[1, 4],
+                              width_ratios=[3, 2])
+    ax, diff, key = axes["below"], axes["diff"], axes["key"]
+    diff.sharey(ax)
+    key.axis("off")
     data = {"series": [], "discarded": ctx.args.discard}
-    for s in ctx.series:
-        profiles = [r["segregation"] for r in s.rows[ctx.args.discard:] if r.get("segregation")
+    profile_series = getattr(ctx.args, "profile_series", [])
+    palette = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, s in enumerate(ctx.series + profile_series):
+        # A profile file's configurations are drawn as given (select them when writing it).
+        first = 0 if s in profile_series else ctx.args.discard
+        profiles = [r["segregation"] for r in s.rows[first:] if r.get("segregation")
                     and r["segregation"].get("heights")]
         if not profiles:
             continue
@@ -521,17 +573,28 @@ def fig_segregation(ctx):
                            axis=0).tolist()
 
         small, large = fraction("small_below"), fraction("large_below")
-        c = ctx.colour[s.name]
-        ax.plot(small, heights, color=c, label=f"{s.name} small")
-        ax.plot(large, heights, color=c, linestyle="--", label=f"{s.name} large")
+        c = ctx.colour[s.name] if s.name in getattr(ctx, "colour", {}) else \
+            palette[k % len(palette)]
+        ax.plot(small, heights, color=c, label=s.name)
+        ax.plot(large, heights, color=c, linestyle="--")
+        # Where the two differ the pile is segregated: zero everywhere for a mixed pile.
+        difference = [a - b for a, b in zip(small, large)]
+        diff.plot(difference, heights, color=c)
         data["series"].append({"name": s.name, "taps": len(profiles), "heights": heights,
-                               "small_fraction_below": small, "large_fraction_below": large})
+                               "small_fraction_below": small, "large_fraction_below": large,
+                               "small_minus_large": difference})
     if not data["series"]:
         raise PlotError("no series has a segregation profile (measure.segregation, run files "
-                        "or jobs)")
-    ax.set_xlabel("fraction of the size class below the height")
+                        "or jobs, or --profiles)")
+    diff.axvline(0.0, color="0.6", linewidth=0.6)
+    ax.set_xlabel("fraction of the size class\nbelow the height")
+    diff.set_xlabel("small − large")
     ax.set_ylabel("height above the floor (m)")
-    legend_above(ax, ncol=2, title="grains below each height, mean over taps")
+    handles, labels = ax.get_legend_handles_labels()
+    key.legend(handles, labels, loc="center", ncol=2 if len(labels) > 3 else 1, frameon=False,
+               title="grains below each height (solid: small, dashed: large),\nmean over "
+               "configurations", title_fontsize=6)
+    diff.tick_params(labelleft=False)
     return fig, data
 
 
@@ -631,6 +694,9 @@ def parse(argv):
                    help="a tap CSV or an `edwards run --out` run file")
     p.add_argument("--jobs", type=lambda s: [x for x in s.split(",") if x], default=[],
                    metavar="ID,ID", help="jobs of --server")
+    p.add_argument("--profiles", action="append", default=[], metavar="NAME=PATH",
+                   help="segregation profiles (a campaign's segregation/POINT.csv): the "
+                        "segregation figure only")
     p.add_argument("--reference", help="the reference series (default: the first)")
     p.add_argument("--references", type=lambda s: [x for x in s.split(",") if x], default=[],
                    metavar="NAME,NAME", help="further references for the Q-V figure")
@@ -679,7 +745,8 @@ def main(argv):
     written, skipped, analysis_error = [], [], None
     with tempfile.TemporaryDirectory(prefix="edwards-plot-") as work:
         ctx.series = load_series(args, work)
-        if not ctx.series and any(f in NEEDS_SERIES for f in args.figures):
+        only_profiles = {"segregation"} if args.profile_series else set()
+        if not ctx.series and any(f in NEEDS_SERIES - only_profiles for f in args.figures):
             raise PlotError("no series: give --series NAME=PATH or --server ADDR --jobs ID,ID")
         if ctx.series:
             ctx.colour = colours(ctx.series)
@@ -701,7 +768,7 @@ def main(argv):
             ctx.doc = ctx.docs[ref]
             ctx.primary = by_name(ctx.doc)
         for name in wanted:
-            if name in NEEDS_SERIES and not ctx.series:
+            if name in NEEDS_SERIES - only_profiles and not ctx.series:
                 skipped.append((name, "no series given"))
                 continue
             if name in NEEDS_ANALYSIS and analysis_error:

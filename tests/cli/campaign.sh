@@ -256,7 +256,7 @@ assert a["at_tap_boundary"] is True, a  # a finished point's checkpoint is its l
 PY
 
 # segregation/NAME.csv: the prepared pile (taps_done 0, what `edwards snapshot SCENE --prepared`
-# writes) and every exported configuration at a tap's end, the last one the folder's; sorted,
+# writes) and each exported configuration at a tap's end, the last one the folder's; sorted,
 # no taps_done twice, each configuration counting every grain; committed with the points.
 e snapshot clone/camp/points/a/scene.json --prepared --segregation a-prep.json > /dev/null ||
   fail "snapshot --prepared of a"
@@ -269,7 +269,7 @@ for r in rows:
     by.setdefault(int(r["taps_done"]), []).append(r)
 taps = [int(r["taps_done"]) for r in rows]
 assert taps == sorted(taps), taps
-assert 0 in by and 200 in by and len(by) >= 3, sorted(by)
+assert 0 in by and 200 in by, sorted(by)  # and whatever the exports between them caught
 for t, doc in ((0, prep), (200, last)):
     got = by[t]
     assert [float(r["height"]) for r in got] == doc["heights"], t

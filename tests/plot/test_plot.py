@@ -29,7 +29,7 @@ W, H = 1020, 780
 
 
 def expected_height(name, references=2):
-    return {"phi_parameter": 1170, "stress": 1170, "timestep": 1248,
+    return {"phi_parameter": 1170, "stress": 1170, "timestep": 1248, "segregation": 1404,
             "q_v": round(2.6 * (0.5 + 0.6 * references) * 300)}.get(name, H)
 
 
@@ -221,6 +221,42 @@ class PlotTest(unittest.TestCase):
             for x, y in zip(seg[k], want):
                 self.assertAlmostEqual(x, y, places=12)
         self.assertAlmostEqual(seg["small_fraction_below"][-1], 1.0, places=12)
+        for a, b, d in zip(seg["small_fraction_below"], seg["large_fraction_below"],
+                           seg["small_minus_large"]):
+            self.assertAlmostEqual(d, a - b, places=12)
+        # The same profiles as a campaign keeps them (segregation/POINT.csv, docs/campaign.md):
+        # taps 10 and 20 twice over in one file (configurations are blocks starting at height
+        # 0, so repeated tap counts are kept apart), and tap 30 alone; the curves are their means.
+        chosen = {10: profiles[9], 20: profiles[19], 30: profiles[29]}
+        two, one = os.path.join(self.work, "two.csv"), os.path.join(self.work, "one.csv")
+        for path, taps in ((two, (10, 20, 10, 20)), (one, (30,))):
+            with open(path, "w") as f:
+                f.write("taps_done,time,height,small_below,large_below\n")
+                for t in taps:
+                    p = chosen[t]
+                    for h, a, b in zip(p["heights"], p["small_below"], p["large_below"]):
+                        f.write(f"{t},{float(t)!r},{h!r},{a},{b}\n")
+        out_p = os.path.join(self.out, "profiles")
+        run(EDWARDS, "plot", "--profiles", f"two={two}", "--profiles", f"one={one}",
+            "--figures", "segregation", "--out", out_p)
+        got = {d["name"]: d for d in self.check_figure(out_p, "segregation")["series"]}
+        for name, taps in (("two", (10, 20, 10, 20)), ("one", (30,))):
+            sel = [chosen[t] for t in taps]
+            self.assertEqual(got[name]["taps"], len(taps))
+            n = max(len(p["heights"]) for p in sel)
+            want = [sum(p["small_below"][min(i, len(p["small_below"]) - 1)] /
+                        p["small_below"][-1] for p in sel) / len(sel) for i in range(n)]
+            for x, y in zip(got[name]["small_fraction_below"], want):
+                self.assertAlmostEqual(x, y, places=12)
+        with open(one) as f:
+            bad_text = f.read().replace("taps_done,", "tap,", 1)
+        bad = os.path.join(self.work, "bad.csv")
+        with open(bad, "w") as f:
+            f.write(bad_text)
+        p = run(EDWARDS, "plot", "--profiles", f"b={bad}", "--figures", "segregation", "--out",
+                out_p, check=False)
+        self.assertEqual(p.returncode, 2)
+        self.assertIn(f"--profiles b={bad}: the header is not taps_done,time,height", p.stderr)
         stress = self.check_figure(out, "stress")
         sxx = [r[0] for r in db.execute("SELECT sxx FROM taps ORDER BY tap")]
         self.assertAlmostEqual(next(d for d in stress["series"] if d["component"] == "sxx")
