@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -49,6 +50,66 @@ TEST(AnalysisIdealQuadron, FitRecoversParametersFromExactPoints) {
   EXPECT_NEAR(fit->nz_over_vg / a, 1.0, 1e-7);
   EXPECT_NEAR(fit->beta0 / beta0, 1.0, 1e-7);
   EXPECT_LT(fit->residual_rms, 1e-12);
+}
+
+// Two groups with independent errors (no replicates: diagonal weights) are two separate
+// problems: the joint fit gives each group its own fit's parameters and errors, and no
+// covariance between the groups.
+TEST(AnalysisIdealQuadron, GroupsWithIndependentErrorsFitAsTheirSeparateFits) {
+  std::vector<QuadronPoint> a, b, all;
+  std::vector<std::size_t> group;
+  int sign = 1;
+  for (const double br : {-2000.0, -1000.0, 0.0, 1500.0, 4000.0}) {
+    sign = -sign;
+    a.push_back(
+        {br, 50.0, quadron_inverse_phi(br + 5000.0, 556.5, kLimits) + sign * 5e-5, 5e-5, {}, {}});
+    b.push_back({br + 300.0,
+                 40.0,
+                 quadron_inverse_phi(br + 5600.0, 480.0, kLimits) - sign * 4e-5,
+                 4e-5,
+                 {},
+                 {}});
+  }
+  for (const auto& q : a) {
+    all.push_back(q);
+    group.push_back(0);
+  }
+  for (const auto& q : b) {
+    all.push_back(q);
+    group.push_back(1);
+  }
+  std::string error;
+  const auto fa = fit_ideal_quadron(a, kLimits, &error);
+  const auto fb = fit_ideal_quadron(b, kLimits, &error);
+  ASSERT_TRUE(fa && fb) << error;
+  const auto j = fit_ideal_quadron_groups(all, group, {fa->nz_over_vg, fb->nz_over_vg},
+                                          {fa->beta0, fb->beta0}, kLimits, &error);
+  ASSERT_TRUE(j) << error;
+  EXPECT_EQ(j->dof, 10 - 4);
+  EXPECT_NEAR(j->nz_over_vg[0] / fa->nz_over_vg, 1.0, 1e-9);
+  EXPECT_NEAR(j->nz_over_vg[1] / fb->nz_over_vg, 1.0, 1e-9);
+  EXPECT_NEAR(j->beta0[0] - fa->beta0, 0.0, 1e-6);
+  EXPECT_NEAR(j->beta0[1] - fb->beta0, 0.0, 1e-6);
+  EXPECT_NEAR(j->chi2, fa->chi2 + fb->chi2, 1e-9 * (fa->chi2 + fb->chi2));
+  // Errors: each separate fit scales its covariance by its own χ²/dof (when above 1), the joint
+  // fit by the pooled one; compare unscaled.
+  const auto unscaled = [](double chi2, int dof) { return std::max(1.0, chi2 / dof); };
+  const double sa = unscaled(fa->chi2, fa->dof), sb = unscaled(fb->chi2, fb->dof);
+  const double sj = unscaled(j->chi2, j->dof);
+  EXPECT_NEAR(j->covariance[0] / sj, fa->nz_over_vg_stderr * fa->nz_over_vg_stderr / sa,
+              1e-6 * j->covariance[0] / sj);
+  EXPECT_NEAR(j->covariance[2 * 4 + 2] / sj, fb->nz_over_vg_stderr * fb->nz_over_vg_stderr / sb,
+              1e-6 * j->covariance[2 * 4 + 2] / sj);
+  for (const int r : {0, 1}) {
+    for (const int c : {2, 3}) {
+      EXPECT_NEAR(j->covariance[r * 4 + c], 0.0,
+                  1e-9 * std::sqrt(j->covariance[r * 4 + r] * j->covariance[c * 4 + c]));
+    }
+  }
+  // A group of one point is refused, naming the rule.
+  EXPECT_FALSE(fit_ideal_quadron_groups(all, std::vector<std::size_t>(10, 0), {556.5, 480.0},
+                                        {5000.0, 5600.0}, kLimits, &error));
+  EXPECT_NE(error.find("two series per group"), std::string::npos) << error;
 }
 
 TEST(AnalysisIdealQuadron, RejectsTooFewOrInconsistentPoints) {
