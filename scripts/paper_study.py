@@ -29,7 +29,9 @@ Every number comes from the edwards binary (analysis) or is a plain count or mea
 column; the test square's area comes from `edwards expand --facts` (the scene's own rule).
 """
 import argparse
+import contextlib
 import csv
+import io
 import json
 import math
 import os
@@ -1172,7 +1174,35 @@ def main():
         s.add_argument("dir", nargs="?", default=os.path.join(ROOT, "data", "paper-study"))
         s.add_argument("--edwards", default=os.path.join(ROOT, "build", "bin", "edwards"))
         s.add_argument("--markdown", action="store_true")
+        s.add_argument("--into", metavar="FILE",
+                       help="the markdown into FILE, between the lines '<!-- paper_study.py "
+                            "COMMAND: begin -->' and '<!-- paper_study.py COMMAND: end -->' "
+                            "(docs/reproduction.md), the rest of FILE unchanged")
     args = parser.parse_args()
+    if args.into:
+        args.markdown = True
+        begin, end = splice_markers(args.command)
+        with open(args.into) as fh:
+            text = fh.read()
+        if text.count(begin) != 1 or text.count(end) != 1 or text.index(begin) > text.index(end):
+            parser.error(f"--into {args.into}: needs one line '{begin}' before one '{end}'")
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            code = run_command(args, parser)
+        head, rest = text.split(begin, 1)
+        tail = rest.split(end, 1)[1]
+        with open(args.into + ".tmp", "w") as fh:
+            fh.write(head + begin + "\n" + out.getvalue().strip("\n") + "\n" + end + tail)
+        os.replace(args.into + ".tmp", args.into)
+        return code
+    return run_command(args, parser)
+
+
+def splice_markers(command):
+    return (f"<!-- paper_study.py {command}: begin -->", f"<!-- paper_study.py {command}: end -->")
+
+
+def run_command(args, parser):
     if args.command == "findings" and args.min_taps < 50:
         parser.error("--min-taps: edwards analyze needs at least 50 taps")
     points = load_points(args.dir, args.edwards)
@@ -1194,7 +1224,10 @@ def main():
                     json.dump(res, out, indent=1, allow_nan=False)
                     out.write("\n")
             if args.markdown:
-                findings_markdown(res, by_name, res["figures"], os.path.join(ROOT, "docs"))
+                # Figure links relative to the page they go into.
+                page_dir = (os.path.dirname(os.path.abspath(args.into)) if args.into
+                            else os.path.join(ROOT, "docs"))
+                findings_markdown(res, by_name, res["figures"], page_dir)
             elif not args.json:
                 json.dump(res, sys.stdout, indent=1, allow_nan=False)
                 print()

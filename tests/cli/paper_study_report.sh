@@ -49,6 +49,21 @@ python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edward
   > "$TMP/r.md" || fail "markdown report failed"
 grep -q "^| a10 | 210 |" "$TMP/r.md" || fail "markdown table: $(head -3 "$TMP/r.md")"
 grep -q "^Compute: 840 taps stored; " "$TMP/r.md" || fail "compute line: $(tail -1 "$TMP/r.md")"
+# --into PAGE: the same markdown between the page's markers, the rest of the page unchanged;
+# a page without them is refused, unchanged.
+printf 'head\n<!-- paper_study.py report: begin -->\nold\n<!-- paper_study.py report: end -->\ntail\n' \
+  > "$TMP/page.md"
+python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" \
+  --into "$TMP/page.md" || fail "--into failed"
+{ printf 'head\n<!-- paper_study.py report: begin -->\n'; sed -e :a -e '/^\n*$/{$d;N;ba' -e '}' "$TMP/r.md"
+  printf '<!-- paper_study.py report: end -->\ntail\n'; } > "$TMP/want.md"
+cmp "$TMP/page.md" "$TMP/want.md" || fail "--into: $(diff "$TMP/page.md" "$TMP/want.md" | head -5)"
+printf 'no markers\n' > "$TMP/bare.md"
+python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" \
+  --into "$TMP/bare.md" 2> "$TMP/bare.err" && fail "--into a page without markers"
+grep -q "needs one line '<!-- paper_study.py report: begin -->'" "$TMP/bare.err" ||
+  fail "--into without markers: $(cat "$TMP/bare.err")"
+[ "$(cat "$TMP/bare.md")" = "no markers" ] || fail "--into changed a page without markers"
 
 # A left column denser than the right by 0.003 ± 0.0002 in every tap: the paired interval is
 # about that difference (the taps' own scatter cancels), beyond the paper's 0.01 %.
