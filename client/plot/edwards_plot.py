@@ -170,6 +170,16 @@ def scene_parameter(scene):
     return None
 
 
+def name_and_path(option, spec):
+    """OPTION's NAME=PATH, the file existing."""
+    name, sep, path = spec.partition("=")
+    if not sep or not name or not path:
+        raise PlotError(f"{option}: expected NAME=PATH, got '{spec}'")
+    if not os.path.exists(path):
+        raise PlotError(f"{option} {name}: no file {path}")
+    return name, path
+
+
 def load_series(args, work):
     series = []
     if args.jobs:
@@ -177,11 +187,7 @@ def load_series(args, work):
             raise PlotError("give --series or --jobs, not both")
         series = [read_job(args, j) for j in args.jobs]
     for spec in args.series:
-        name, sep, path = spec.partition("=")
-        if not sep or not name or not path:
-            raise PlotError(f"--series: expected NAME=PATH, got '{spec}'")
-        if not os.path.exists(path):
-            raise PlotError(f"--series {name}: no file {path}")
+        name, path = name_and_path("--series", spec)
         with open(path, "rb") as f:
             is_sqlite = f.read(16) == b"SQLite format 3\x00"
         s = read_run_file(name, path) if is_sqlite else read_csv_series(name, path)
@@ -197,11 +203,7 @@ def load_series(args, work):
         raise PlotError("--series: two series have the same name")
     profiles = []
     for spec in args.profiles:
-        name, sep, path = spec.partition("=")
-        if not sep or not name or not path:
-            raise PlotError(f"--profiles: expected NAME=PATH, got '{spec}'")
-        if not os.path.exists(path):
-            raise PlotError(f"--profiles {name}: no file {path}")
+        name, path = name_and_path("--profiles", spec)
         if name in names or name in [q.name for q in profiles]:
             raise PlotError(f"--profiles {name}: the name of another series")
         profiles.append(read_profiles(name, path))
