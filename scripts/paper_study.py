@@ -572,7 +572,10 @@ def findings(edwards, points, rows, min_taps, figures_dir=None, tmp=None):
                                      "peak of σ_φ")}
     f[2] = finding_rotating(rot, planned["rotating_g"], rows)
     f[3] = finding_normality(analysed + comparison, rows)
-    f[9] = finding_halves(analysed + comparison, rows)
+    names = {p.name for p in points}
+    mirrored = [(next(q for q in points if q.name == mirror_base(p.name, names)), p)
+                for p in points if mirror_base(p.name, names)]
+    f[9] = finding_halves(analysed + comparison, rows, mirrored)
     f[10] = finding_segregation(edwards, analysed + comparison, rows, tmp)
     segregation_profiles = f[10].pop("_profiles")
     result["findings"] = f
@@ -674,10 +677,20 @@ def findings(edwards, points, rows, min_taps, figures_dir=None, tmp=None):
     return result
 
 
-def finding_halves(series, rows):
+def mirror_reading(base_ci, mirror_ci):
+    """What a point and its mirror image say about the turn's sense: both intervals clear of
+    0 with opposite signs, the sense makes the difference; the same sign, it does not."""
+    clear = lambda ci: ci[0] > 0 or ci[1] < 0
+    if not (clear(base_ci) and clear(mirror_ci)):
+        return "not resolved (an interval contains 0)"
+    return "sign flipped" if (base_ci[0] > 0) != (mirror_ci[0] > 0) else "same sign"
+
+
+def finding_halves(series, rows, mirrored=()):
     """The paper: the two columns' φ̄ equal within 0.01 % and their σ within 1 % of σ_φ √2. A
     left-right difference whose 95 % interval excludes both 0 and ±0.01 % disagrees at any
-    length; agreement is decided at points with the paper's 3000 taps."""
+    length; agreement is decided at points with the paper's 3000 taps. `mirrored`: (point, its
+    mirror image turned the other way) pairs, reported with mirror_reading."""
     vals = [(p, rows[p.name]["halves_mean_rel"], rows[p.name]["halves_std_ratio"],
              rows[p.name]["halves_difference_ci95"]) for p in series]
     if not vals:
@@ -692,10 +705,24 @@ def finding_halves(series, rows):
             f"{PAPER_TAPS} taps; Δφ̄ beyond ±0.01 % at 95 %: " + (", ".join(
                 f"{p.name} [{100 * ci[0]:+.3f}, {100 * ci[1]:+.3f}] %" for p, ci in apart)
                 or "none"))
+    mirrors = []
+    for base, m in mirrored:
+        if "halves_difference_ci95" not in rows.get(base.name, {}) or \
+                "halves_difference_ci95" not in rows.get(m.name, {}):
+            continue
+        b, c = rows[base.name]["halves_difference_ci95"], rows[m.name]["halves_difference_ci95"]
+        mirrors.append({"point": base.name, "mirror": m.name, "ci95": [b, c],
+                        "taps": [rows[base.name]["n"], rows[m.name]["n"]],
+                        "reading": mirror_reading(b, c)})
+    if mirrors:
+        text += "; mirror check (the same turn clockwise): " + ", ".join(
+            f"{q['point']} [{100 * q['ci95'][0][0]:+.3f}, {100 * q['ci95'][0][1]:+.3f}] % → "
+            f"[{100 * q['ci95'][1][0]:+.3f}, {100 * q['ci95'][1][1]:+.3f}] % ({q['taps'][1]} "
+            f"taps): {q['reading']}" for q in mirrors)
     verdict = DISAGREES if apart else (UNDECIDED if not long else
                                        (AGREES if all(long) else DISAGREES))
     return {"project": text, "verdict": verdict,
-            "differing": [{"point": p.name, "ci95": ci} for p, ci in apart]}
+            "differing": [{"point": p.name, "ci95": ci} for p, ci in apart], "mirrors": mirrors}
 
 
 def chi2_sf(x, dof):

@@ -23,6 +23,7 @@ cp -r "$T/rotating-g-f0p5-gear6-5e-06" "$P/rotating-g-f2"  # 90 taps: below --mi
 cp -r "$T/negative-g-a10-gear6-1e-05" "$P/pilot-negative-g-a10"
 cp -r "$T/negative-g-a20-gear6-1e-05" "$P/negative-g-a20-dt1e-05"
 cp -r "$SRC/data/paper-study/points/negative-g-280-a20" "$P/"  # another test area, no taps
+cp -r "$T/rotating-g-f0p5-gear6-1e-05" "$P/rotating-g-f1p5-clockwise"  # a mirror point (by name)
 python3 - "$P" <<'PY'
 import json, sys
 def edit(point, key, value):
@@ -78,7 +79,11 @@ def no_nan(x):
     raise AssertionError(f"{x} in the JSON")
 d = json.load(open(sys.argv[1]), parse_constant=no_nan)
 ex = {e["point"] for e in d["excluded"]}
-assert ex == {"pilot-negative-g-a10", "negative-g-a20-dt1e-05"}, ex
+assert ex == {"pilot-negative-g-a10", "negative-g-a20-dt1e-05", "rotating-g-f1p5-clockwise"}, ex
+(mirror,) = d["findings"]["9"]["mirrors"]
+assert mirror["point"] == "rotating-g-f1p5" and mirror["mirror"] == "rotating-g-f1p5-clockwise"
+assert mirror["reading"] in ("sign flipped", "same sign") or mirror["reading"].startswith(
+    "not resolved"), mirror
 assert d["comparison_points"] == ["negative-g-280-a20"], d["comparison_points"]
 assert [w["point"] for w in d["not_analysed"]] == ["rotating-g-f2"], d["not_analysed"]
 analysed = ["negative-g-a10", "negative-g-a15", "negative-g-a20", "rotating-g-f0p5",
@@ -145,6 +150,9 @@ def profile(small_per_height, large_per_height):
         s.append(s[-1] + a)
         l.append(l[-1] + b)
     return {"small_below": s, "large_below": l}
+assert m.mirror_reading([-3e-3, -1e-3], [1e-3, 2e-3]) == "sign flipped"
+assert m.mirror_reading([-3e-3, -1e-3], [-2e-3, -1e-4]) == "same sign"
+assert m.mirror_reading([-3e-3, 1e-4], [1e-3, 2e-3]).startswith("not resolved")
 mixed = m.segregation_test(profile([20] * 30, [20] * 30))
 assert mixed["p_value"] > 0.99 and mixed["dof"] == 9, mixed
 sorted_ = m.segregation_test(profile([30] * 15 + [10] * 15, [10] * 15 + [30] * 15))
