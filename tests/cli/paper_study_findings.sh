@@ -22,7 +22,11 @@ cp -r "$T/rotating-g-f0p5-gear6-1e-05" "$P/rotating-g-f1"
 cp -r "$T/rotating-g-f0p5-gear6-5e-06" "$P/rotating-g-f2"  # 90 taps: below --min-taps
 cp -r "$T/negative-g-a10-gear6-1e-05" "$P/pilot-negative-g-a10"
 cp -r "$T/negative-g-a20-gear6-1e-05" "$P/negative-g-a20-dt1e-05"
-cp -r "$SRC/data/paper-study/points/negative-g-280-a20" "$P/"  # another test area, no taps
+# Another test area; its taps cut away (the campaign's folder grows: the test must not depend
+# on how far it got), so it is a comparison point not analysed yet.
+cp -r "$SRC/data/paper-study/points/negative-g-280-a20" "$P/"
+head -1 "$P/negative-g-280-a20/taps.csv" > "$P/taps.tmp" && mv "$P/taps.tmp" "$P/negative-g-280-a20/taps.csv"
+rm -f "$P/negative-g-280-a20/checkpoint.bin"
 cp -r "$T/rotating-g-f0p5-gear6-1e-05" "$P/rotating-g-f1p5-clockwise"  # a mirror point (by name)
 python3 - "$P" <<'PY'
 import json, sys
