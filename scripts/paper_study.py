@@ -852,9 +852,13 @@ def finding_segregation(edwards, points, rows, tmp):
         prepared = {json.dumps(q["prepared"]["small_share_by_bin"]): q["prepared"]
                     for q in mine if "prepared" in q}
         g["prepared"] = pooled(list(prepared.values())) if prepared else None
-        bins = min(len(q["small_share_by_bin"]) for q in mine)
-        g["mean_small_share_by_bin"] = [statistics.fmean(q["small_share_by_bin"][b] for q in mine)
+        # The mean profile over the points of the most common bin count (one box height).
+        counts = [len(q["small_share_by_bin"]) for q in mine]
+        bins = max(set(counts), key=lambda c: (counts.count(c), c))
+        alike = [q for q in mine if len(q["small_share_by_bin"]) == bins]
+        g["mean_small_share_by_bin"] = [statistics.fmean(q["small_share_by_bin"][b] for q in alike)
                                         for b in range(bins)]
+        g["mean_over"] = len(alike)
         g["points"], g["rejected"] = len(mine), sum(q["p_value"] < 0.05 for q in mine)
         groups[proto] = g
         if g["p_value"] < level:
@@ -863,7 +867,7 @@ def finding_segregation(edwards, points, rows, tmp):
         parts.append(
             f"{proto}: pooled χ² {g['chi2']:.1f} for {g['dof']} dof, p = {g['p_value']:.2g} "
             f"({g['rejected']} of {g['points']} points below 5 %); small share by height bin, "
-            f"mean over the points, floor to surface: "
+            f"mean over the {g['mean_over']} points of {bins} bins, floor to surface: "
             + " ".join(f"{x:.2f}" for x in g["mean_small_share_by_bin"])
             + (f"; the prepared pile{'s' if len(prepared) > 1 else ''}: χ² {prep['chi2']:.1f} "
                f"for {prep['dof']} dof, p = {prep['p_value']:.2g}" if prep else
