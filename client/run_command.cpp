@@ -369,12 +369,19 @@ int snapshot(const SnapshotArgs& args) {
                      r.checkpoint_tap, boundary});
       return 0;
     };
+    const bool is_folder = std::filesystem::is_directory(args.input);
+    if (args.prepared && (is_run || is_folder)) {
+      std::fprintf(stderr,
+                   "edwards: --prepared: needs a scene file (SCENE.json), not a run or "
+                   "folder\n");
+      return 2;
+    }
     if (is_run) {
       RunFile run_file = RunFile::open(args.input);
       Run run(parse_scene(run_file.scene()));
       return restored(run, run_file.checkpoints());
     }
-    if (std::filesystem::is_directory(args.input)) {
+    if (is_folder) {
       const server::ImportedJob job = server::read_job_folder(args.input);
       std::vector<StoredCheckpoint> newest_first;
       for (const auto& [tap, blob] : job.checkpoints) newest_first.push_back({tap, blob});
@@ -463,16 +470,11 @@ void add_run_command(CLI::App& app) {
                             "Output JSON: cumulative small and large grains below each height "
                             "(heights, small_below, large_below; time, taps_done, "
                             "at_tap_boundary)");
-  auto* prepared = s->add_flag("--prepared", snap->prepared,
-                               "With a scene: pour and settle it as before its first tap "
-                               "(taps_done 0), instead of the configuration as placed");
-  s->callback([snap, vtp, seg, prepared]() {
+  s->add_flag("--prepared", snap->prepared,
+              "With a scene: pour and settle it as before its first tap "
+              "(taps_done 0), instead of the configuration as placed");
+  s->callback([snap, vtp, seg]() {
     if (vtp->count() == 0 && seg->count() == 0) throw CLI::RequiredError("--out or --segregation");
-    if (prepared->count() > 0 &&
-        (snap->input.ends_with(".sqlite") || std::filesystem::is_directory(snap->input))) {
-      throw CLI::ValidationError("--prepared",
-                                 "needs a scene file (SCENE.json), not a run or folder");
-    }
     throw CLI::RuntimeError(snapshot(*snap));
   });
 }

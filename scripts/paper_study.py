@@ -31,6 +31,7 @@ column; the test square's area comes from `edwards expand --facts` (the scene's 
 import argparse
 import contextlib
 import csv
+import functools
 import io
 import json
 import math
@@ -780,19 +781,16 @@ def segregation_test(d):
 
 
 def read_profiles(path):
-    """A campaign's segregation/POINT.csv (docs/campaign.md) -> {taps_done: profile} with the
-    profile as `edwards snapshot --segregation` gives it; {} when there is no such file."""
+    """A campaign's segregation/POINT.csv (docs/campaign.md; read and checked by
+    scripts/campaign, the format's home) -> {taps_done: profile} with the profile as `edwards
+    snapshot --segregation` gives it; {} when there is no such file."""
     out = {}
-    if not os.path.exists(path):
-        return out
-    with open(path, newline="") as f:
-        for r in csv.DictReader(f):
-            d = out.setdefault(int(r["taps_done"]), {"taps_done": int(r["taps_done"]),
-                                                      "time": float(r["time"]), "heights": [],
-                                                      "small_below": [], "large_below": []})
-            d["heights"].append(float(r["height"]))
-            d["small_below"].append(int(r["small_below"]))
-            d["large_below"].append(int(r["large_below"]))
+    for taps, lines in load_campaign_module().read_profiles(path).items():
+        rows = [line.split(",") for line in lines]
+        out[taps] = {"taps_done": taps, "time": float(rows[0][1]),
+                     "heights": [float(r[2]) for r in rows],
+                     "small_below": [int(r[3]) for r in rows],
+                     "large_below": [int(r[4]) for r in rows]}
     return out
 
 
@@ -957,6 +955,7 @@ def draw_segregation(edwards, out, by_protocol, tmp):
     return sorted(run(args).split(), key=lambda p: not p.endswith(".png"))
 
 
+@functools.cache
 def load_campaign_module():
     """scripts/campaign as a module: the profile file's format has its one home there."""
     import importlib.machinery

@@ -314,17 +314,23 @@ std::optional<QuadronFit> fit_ideal_quadron(const std::vector<QuadronPoint>& poi
   const std::vector<std::size_t> one_group(points.size(), 0);
   const auto g = fit_ideal_quadron_groups(points, one_group, {a}, {beta0}, limits, error);
   if (!g) return std::nullopt;
+  return group_fit(*g, 0);
+}
+
+QuadronFit group_fit(const GroupedQuadronFit& g, std::size_t k) {
+  const std::size_t dim = 2 * g.nz_over_vg.size();
+  const auto cov = [&](std::size_t r, std::size_t c) { return g.covariance[r * dim + c]; };
   QuadronFit fit;
-  fit.nz_over_vg = g->nz_over_vg[0];
-  fit.beta0 = g->beta0[0];
-  fit.nz_over_vg_stderr = std::sqrt(g->covariance[0]);
-  fit.beta0_stderr = std::sqrt(g->covariance[3]);
-  fit.covariance_nz_beta0 = g->covariance[1];
-  fit.residual_rms = g->residual_rms;
-  fit.chi2 = g->chi2;
-  fit.dof = g->dof;
-  fit.points = g->points;
-  fit.correlated = g->correlated;
+  fit.nz_over_vg = g.nz_over_vg[k];
+  fit.beta0 = g.beta0[k];
+  fit.nz_over_vg_stderr = std::sqrt(cov(2 * k, 2 * k));
+  fit.beta0_stderr = std::sqrt(cov(2 * k + 1, 2 * k + 1));
+  fit.covariance_nz_beta0 = cov(2 * k, 2 * k + 1);
+  fit.residual_rms = g.residual_rms;
+  fit.chi2 = g.chi2;
+  fit.dof = g.dof;
+  fit.points = g.points;
+  fit.correlated = g.correlated;
   return fit;
 }
 

@@ -104,4 +104,8 @@ std::optional<GroupedQuadronFit> fit_ideal_quadron_groups(const std::vector<Quad
                                                           const PackingLimits& limits,
                                                           std::string* error);
 
+/// Group g of a grouped fit as a QuadronFit (its parameters and their 2 × 2 block of the
+/// covariance; the fit-wide χ², dof and points).
+QuadronFit group_fit(const GroupedQuadronFit& fit, std::size_t g);
+
 }  // namespace edwards::analysis

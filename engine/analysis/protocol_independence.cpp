@@ -120,15 +120,6 @@ ProtocolIndependence protocol_independence(
     if (!joint) out.joint_error = error;
   }
   const std::size_t dim = 2 * fitted.size();
-  auto block_fit = [&](std::size_t g) {
-    QuadronFit f;
-    f.nz_over_vg = joint->nz_over_vg[g];
-    f.beta0 = joint->beta0[g];
-    f.nz_over_vg_stderr = std::sqrt(joint->covariance[(2 * g) * dim + 2 * g]);
-    f.beta0_stderr = std::sqrt(joint->covariance[(2 * g + 1) * dim + 2 * g + 1]);
-    f.covariance_nz_beta0 = joint->covariance[(2 * g) * dim + 2 * g + 1];
-    return f;
-  };
   for (std::size_t i = 0; i < fitted.size(); ++i) {
     const ProtocolFit& a = out.protocols[fitted[i]];
     for (std::size_t j = i + 1; j < fitted.size(); ++j) {
@@ -139,8 +130,8 @@ ProtocolIndependence protocol_independence(
                                              joint->covariance[(2 * i + 1) * dim + 2 * j],
                                              joint->covariance[(2 * i + 1) * dim + 2 * j + 1]};
         ProtocolComparison c =
-            compare_protocols(a.protocol, block_fit(i), a.phi_lo, a.phi_hi, b.protocol,
-                              block_fit(j), b.phi_lo, b.phi_hi, limits, cross);
+            compare_protocols(a.protocol, group_fit(*joint, i), a.phi_lo, a.phi_hi, b.protocol,
+                              group_fit(*joint, j), b.phi_lo, b.phi_hi, limits, cross);
         c.joint = true;
         out.comparisons.push_back(std::move(c));
       } else {
