@@ -800,6 +800,64 @@ def pooled(tests):
     return {"chi2": chi2, "dof": dof, "p_value": chi2_sf(chi2, dof) if dof else None}
 
 
+def segregation_in_time(histories):
+    """The profiles over time (the paper: cumulative curves "not changing in time"): every
+    configuration a protocol's points recorded after tap 0, each with segregation_test's χ². Two
+    numbers: the mean excess χ² − dof (0 without segregation; its error from the configurations'
+    scatter, as if independent: the lag-1 correlation of a point's χ² series, reported beside,
+    says how far that holds) and its trend, the least-squares slope of χ² − dof against
+    taps_done with one intercept per point (a profile still forming rises; a steady one is
+    flat). HISTORIES: {point: [(taps_done, test), ...]} of one protocol."""
+    rows = [(p, t, q["chi2"] - q["dof"]) for p, h in histories.items() for t, q in h]
+    n = len(rows)
+    if n < 3:
+        return None
+    excess = [e for _, _, e in rows]
+    mean = statistics.fmean(excess)
+    mean_err = statistics.stdev(excess) / math.sqrt(n)
+    # Within-point centring removes each point's level: the slope is the common trend.
+    centred = []
+    for p, h in histories.items():
+        if len(h) < 2:
+            continue
+        ts = [t for t, _ in h]
+        es = [q["chi2"] - q["dof"] for _, q in h]
+        mt, me = statistics.fmean(ts), statistics.fmean(es)
+        centred += [(t - mt, e - me) for t, e in zip(ts, es)]
+    sxx = sum(t * t for t, _ in centred)
+    slope = slope_err = None
+    if sxx > 0 and len(centred) > len(histories) + 1:
+        slope = sum(t * e for t, e in centred) / sxx
+        dof = len(centred) - sum(len(h) >= 2 for h in histories.values()) - 1
+        resid = sum((e - slope * t) ** 2 for t, e in centred) / max(dof, 1)
+        slope_err = math.sqrt(resid / sxx)
+    pairs = []
+    for h in histories.values():
+        es = [q["chi2"] - q["dof"] for _, q in h]
+        pairs += list(zip(es, es[1:]))
+    lag1 = None
+    if len(pairs) >= 3 and statistics.pstdev([a for a, _ in pairs]) > 0 and \
+            statistics.pstdev([b for _, b in pairs]) > 0:
+        lag1 = statistics.correlation([a for a, _ in pairs], [b for _, b in pairs])
+    taps = [t for _, t, _ in rows]
+    return {"configurations": n, "points": len(histories), "taps": [min(taps), max(taps)],
+            "mean_excess_chi2": mean, "mean_excess_chi2_stderr": mean_err,
+            "trend_per_100_taps": None if slope is None else 100 * slope,
+            "trend_per_100_taps_stderr": None if slope_err is None else 100 * slope_err,
+            "lag1_correlation": lag1}
+
+
+def in_time_text(proto, t):
+    trend = "" if t["trend_per_100_taps"] is None else (
+        f", trend {t['trend_per_100_taps']:+.2f} ± {t['trend_per_100_taps_stderr']:.2f} per "
+        "100 taps")
+    lag = "" if t["lag1_correlation"] is None else \
+        f", lag-1 correlation {t['lag1_correlation']:+.2f}"
+    return (f"{proto}: {t['configurations']} configurations of {t['points']} points after taps "
+            f"{t['taps'][0]}–{t['taps'][1]}, mean χ² − dof {t['mean_excess_chi2']:+.2f} ± "
+            f"{t['mean_excess_chi2_stderr']:.2f}{trend}{lag}")
+
+
 def finding_segregation(edwards, points, rows, tmp):
     """The paper's segregation check. Each point's last configuration at a tap's end (the
     newest in the campaign's segregation/POINT.csv, else its folder's checkpoint by `edwards
@@ -809,11 +867,14 @@ def finding_segregation(edwards, points, rows, tmp):
     tests); a protocol is segregated when its pooled p is below 5 % divided by the number of
     protocols, and the profiles changed in time when, besides, its prepared piles' pooled p is
     not. "_profiles" (popped before output): the configurations tested, for the figure."""
-    per_point, chosen = [], {}
+    per_point, chosen, histories = [], {}, {}
     for p in points:
         profiles = read_profiles(os.path.join(os.path.dirname(os.path.dirname(p.folder)),
                                               "segregation", p.name + ".csv"))
         later = [t for t in profiles if t > 0]
+        if later:
+            histories.setdefault(p.protocol, {})[p.name] = [
+                (t, segregation_test(profiles[t])) for t in sorted(later)]
         if later:
             d = profiles[max(later)]
             d["at_tap_boundary"] = True  # the campaign records only configurations at a tap's end
@@ -877,6 +938,11 @@ def finding_segregation(edwards, points, rows, tmp):
             (f"; segregated (pooled p < {level:.3g}): {', '.join(segregated)}" if segregated
              else "") +
             (f"; not tested (checkpoint inside a tap): {', '.join(skipped)}" if skipped else ""))
+    in_time = {proto: segregation_in_time(h) for proto, h in sorted(histories.items())}
+    in_time = {proto: t for proto, t in in_time.items() if t}
+    if in_time:
+        text += "; over time (every recorded configuration after tap 0): " + "; ".join(
+            in_time_text(proto, t) for proto, t in in_time.items())
     n_min = min(rows[q["point"]].get("n", 0) for q in tested)
     by_protocol = {}
     for q in tested:
@@ -886,7 +952,8 @@ def finding_segregation(edwards, points, rows, tmp):
             prepared = chosen[q["point"]]["prepared"]
             c["prepared"][json.dumps(prepared["small_below"])] = prepared  # one per pile
     return {"project": text, "verdict": gated(bool(segregated), n_min), "points": per_point,
-            "protocols": groups, "segregated": segregated, "_profiles": by_protocol}
+            "protocols": groups, "segregated": segregated, "in_time": in_time,
+            "_profiles": by_protocol}
 
 
 PARAMETER_LABELS = {"negative_g": "pulse acceleration (m/s²)",
@@ -1111,7 +1178,10 @@ def findings_markdown(res, rows, figures, docs_dir):
           "its pooled p is below 5 % over the number of protocols. The same test of the pile "
           "the points started from (taps_done 0, `edwards snapshot SCENE --prepared`) is the "
           "calibration, and its passing while the tapped piles fail says the profile changed "
-          "in time.")
+          "in time. Over time: every configuration recorded after tap 0, its χ² − dof averaged "
+          "per protocol (0 without segregation; error from the scatter, configurations taken "
+          "as independent, their lag-1 correlation beside) and its trend against taps_done "
+          "(one intercept per point; a profile still forming rises).")
     if "series" in res:
         print()
         print("Per series (kde / logistic; β = β_rel + β0 in m⁻²; predictions of each "

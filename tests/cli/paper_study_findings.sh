@@ -161,5 +161,27 @@ mixed = m.segregation_test(profile([20] * 30, [20] * 30))
 assert mixed["p_value"] > 0.99 and mixed["dof"] == 9, mixed
 sorted_ = m.segregation_test(profile([30] * 15 + [10] * 15, [10] * 15 + [30] * 15))
 assert sorted_["p_value"] < 1e-6, sorted_
+assert f10["in_time"] == {}, f10["in_time"]  # one configuration after tap 0 per point: too few
+# Over time: independent well-mixed configurations give χ² − dof near 0 and no trend; a sorting
+# that grows with the taps gives a positive trend; a steady sorting an excess and no trend.
+import random
+rng = random.Random(7)
+def configuration(bias):  # 30 heights, 40 grains each; small grains' share 0.5 + bias below
+    small = [sum(rng.random() < 0.5 + (bias if h < 15 else -bias) for _ in range(40))
+             for h in range(30)]
+    return m.segregation_test(profile(small, [40 - a for a in small]))
+def history(bias_of_tap):
+    return [(t, configuration(bias_of_tap(t))) for t in range(20, 420, 20)]
+null = m.segregation_in_time({f"p{k}": history(lambda t: 0.0) for k in range(4)})
+assert null["configurations"] == 80 and null["taps"] == [20, 400], null
+assert abs(null["mean_excess_chi2"]) < 3 * null["mean_excess_chi2_stderr"], null
+assert abs(null["trend_per_100_taps"]) < 3 * null["trend_per_100_taps_stderr"], null
+assert abs(null["lag1_correlation"]) < 0.3, null
+growing = m.segregation_in_time({f"p{k}": history(lambda t: 0.3 * t / 400) for k in range(4)})
+assert growing["trend_per_100_taps"] > 5 * growing["trend_per_100_taps_stderr"], growing
+steady = m.segregation_in_time({f"p{k}": history(lambda t: 0.15) for k in range(4)})
+assert steady["mean_excess_chi2"] > 10 * steady["mean_excess_chi2_stderr"], steady
+assert abs(steady["trend_per_100_taps"]) < 3 * steady["trend_per_100_taps_stderr"], steady
+assert m.segregation_in_time({"p": history(lambda t: 0.0)[:2]}) is None  # fewer than 3
 PY
 echo "paper_study_findings: ok"
