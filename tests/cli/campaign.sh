@@ -299,9 +299,10 @@ sed -i '7s/^6,0\./6,x0./' bad/taps.csv
 expect_error 2 'bad/taps.csv: line 7, column phi: not a number' e import --db new.sqlite bad
 [ ! -e new.sqlite ] || fail "a refused import created the database"
 [ "$(sqlite3 rt.sqlite 'select count(*) from jobs')" = 1 ] || fail "a refused import added a job"
-# 5. More taps: campaign.json raises b from 120 to 150. The finished job is extended (its
-# scene's protocol.taps, nothing else), goes on from its last tap, and its folder equals a
-# 150-tap `edwards run` byte for byte.
+# 5. More taps: campaign.json raises b from 120 to 150 and a from 200 to 204. The finished jobs
+# are extended (their scene's protocol.taps, nothing else), highest priority first (b, though a
+# comes first in the file: a worker takes an extended job at once), go on from their last tap,
+# and b's folder equals a 150-tap `edwards run` byte for byte.
 python3 - ref-b.json > ref-b150.json <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1])); s["protocol"]["taps"] = 150; json.dump(s, sys.stdout)
@@ -309,12 +310,15 @@ PY
 e run ref-b150.json --csv ref-b150.csv > ref-b150.log 2>&1 || fail "reference b150: $(cat ref-b150.log)"
 python3 - clone/camp/campaign.json <<'PY'
 import json, sys
-c = json.load(open(sys.argv[1])); c["points"][1]["taps"] = 150
+c = json.load(open(sys.argv[1])); c["points"][1]["taps"] = 150; c["points"][0]["taps"] = 204
 json.dump(c, open(sys.argv[1], "w"))
 PY
 (cd clone && campaign run camp --for 5m --export-every 1s) || fail "extended campaign exited $?"
-grep -q 'b: extended from 120 to 150 taps' clone/camp/.work/campaign.log ||
-  fail "no extension in the log: $(tail -5 clone/camp/.work/campaign.log)"
+order=$(grep -o '^[0-9: -]* [ab]: extended from [0-9]* to [0-9]* taps' clone/camp/.work/campaign.log |
+  sed 's/^[0-9: -]* //' | tr '\n' ';')
+[ "$order" = "b: extended from 120 to 150 taps;a: extended from 200 to 204 taps;" ] ||
+  fail "extensions (b, the higher priority, first): '$order' $(tail -5 clone/camp/.work/campaign.log)"
+[ "$(job_field clone/camp/points/a/job.json taps_done)" = 204 ] || fail "extended a: taps_done"
 grep -q 'another scene' clone/camp/.work/campaign.log && fail "more taps were taken for another scene"
 f=clone/camp/points/b
 [ "$(job_field "$f/job.json" state)" = SUCCEEDED ] || fail "extended b did not succeed"
