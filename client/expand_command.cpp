@@ -10,6 +10,7 @@
 
 #include "client/commands.h"
 #include "client/sweep_input.h"
+#include "engine/experiment/build_world.h"
 #include "engine/experiment/scene.h"
 #include "engine/experiment/scene_facts.h"
 
@@ -44,9 +45,16 @@ int expand(const ExpandArgs& a) {
     try {
       const Scene scene = parse_scene(sweep.points[i]);
       const SceneFacts f = scene_facts(scene);
-      const nlohmann::json out = {{"name", scene.name},          {"protocol", f.protocol},
-                                  {"test_area", f.test_area},    {"grains", f.grains},
-                                  {"taps", scene.protocol.taps}, {"seed", scene.seed}};
+      // The square itself too (its height band: which grains a report's composition counts).
+      const TestVolume square = test_volume_of(scene);
+      const nlohmann::json out = {
+          {"name", scene.name},
+          {"protocol", f.protocol},
+          {"test_area", f.test_area},
+          {"test_volume", {{"x", square.x}, {"y", square.y}, {"size", square.size}}},
+          {"grains", f.grains},
+          {"taps", scene.protocol.taps},
+          {"seed", scene.seed}};
       std::printf("%s\n", out.dump().c_str());
     } catch (const SceneError& e) {
       std::fprintf(stderr, "edwards: invalid scene, point %zu of %s: %s\n", i, a.file.c_str(),
@@ -66,8 +74,8 @@ void add_expand_command(CLI::App& app) {
   cmd->add_option("FILE", a->file, "sweep or scene JSON file")->required();
   cmd->add_option("--index", a->index, "only point I (from 0)");
   cmd->add_flag("--facts", a->facts,
-                "print each point's facts instead: name, protocol, test_area (m^2), grains, taps, "
-                "seed");
+                "print each point's facts instead: name, protocol, test_area (m^2), test_volume "
+                "{x, y, size} (m), grains, taps, seed");
   cmd->callback([a] { throw CLI::RuntimeError(expand(*a)); });
 }
 

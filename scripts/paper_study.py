@@ -67,6 +67,7 @@ class Point:
         facts = json.loads(run([edwards, "expand", os.path.join(folder, "scene.json"),
                                 "--facts"]).splitlines()[0])
         self.test_area = facts["test_area"]
+        self.test_volume = facts["test_volume"]  # {x, y, size}: the square's height band
         p = self.scene["protocol"]
         self.protocol = p["kind"]
         self.parameter = p.get("pulse_accel") if self.protocol == "negative_g" else p.get("frequency")
@@ -858,6 +859,86 @@ def in_time_text(proto, t):
             f"{t['mean_excess_chi2_stderr']:.2f}{trend}{lag}")
 
 
+def band_share(profile, square):
+    """The small grains' share among the grains whose centroid lies in the test square's height
+    band (between the profile heights nearest its lower and upper edge; the whole width, the
+    profile has no x)."""
+    h = profile["heights"]
+    lo = min(range(len(h)), key=lambda k: abs(h[k] - square["y"]))
+    hi = min(range(len(h)), key=lambda k: abs(h[k] - square["y"] - square["size"]))
+    small = profile["small_below"][hi] - profile["small_below"][lo]
+    large = profile["large_below"][hi] - profile["large_below"][lo]
+    return small / (small + large) if small + large else None
+
+
+def within_slope(groups):
+    """Least-squares slope of y on x with one intercept per group: {group: [(x, y), ...]} ->
+    (slope, standard error, pairs used) or None."""
+    centred, used = [], 0
+    for pairs in groups.values():
+        if len(pairs) < 2:
+            continue
+        used += 1
+        mx, my = statistics.fmean(x for x, _ in pairs), statistics.fmean(y for _, y in pairs)
+        centred += [(x - mx, y - my) for x, y in pairs]
+    dof = len(centred) - used - 1
+    sxx = sum(x * x for x, _ in centred)
+    if dof < 1 or sxx == 0:
+        return None
+    slope = sum(x * y for x, y in centred) / sxx
+    resid = sum((y - slope * x) ** 2 for x, y in centred) / dof
+    return slope, math.sqrt(resid / sxx), len(centred)
+
+
+def test_band_composition(configurations):
+    """Does the test band's composition move φ? Under rotating g the band holds more small
+    grains than under negative g (finding 10's profiles); the tap-to-tap change of a point's
+    band share against its φ at the same tap (configurations at a tap's end, one intercept per
+    point) gives dφ/d(share), and that slope times the protocols' difference in mean share the
+    part of their φ̄ difference that composition alone would explain. CONFIGURATIONS: [(point,
+    protocol, share, φ)] of points with one test square."""
+    by_protocol = {}
+    for point, proto, share, phi in configurations:
+        by_protocol.setdefault(proto, {}).setdefault(point, []).append((share, phi))
+    out = {"protocols": {}}
+    for proto, groups in sorted(by_protocol.items()):
+        shares = [x for g in groups.values() for x, _ in g]
+        phis = [y for g in groups.values() for _, y in g]
+        fit = within_slope(groups)
+        out["protocols"][proto] = {
+            "configurations": len(shares), "points": len(groups),
+            "mean_share": statistics.fmean(shares), "mean_phi": statistics.fmean(phis),
+            "slope": fit and fit[0], "slope_stderr": fit and fit[1]}
+    fit = within_slope({(proto, p): g for proto, groups in by_protocol.items()
+                        for p, g in groups.items()})
+    if fit:
+        out["slope"], out["slope_stderr"], out["pairs"] = fit
+    protos = sorted(out["protocols"])
+    if fit and len(protos) == 2:
+        a, b = (out["protocols"][q] for q in protos)
+        d_share = b["mean_share"] - a["mean_share"]
+        out["share_difference"] = d_share
+        out["phi_shift"] = fit[0] * d_share
+        out["phi_shift_stderr"] = fit[1] * abs(d_share)
+        out["phi_difference"] = b["mean_phi"] - a["mean_phi"]
+        out["difference_of"] = f"{protos[1]} − {protos[0]}"
+    return out
+
+
+def composition_text(c):
+    parts = [f"{proto}: small share {q['mean_share']:.3f} over {q['configurations']} "
+             f"configurations" for proto, q in c["protocols"].items()]
+    text = "test square's height band: " + ", ".join(parts)
+    if "slope" in c:
+        text += (f"; within points dφ/d(share) = {c['slope']:+.3f} ± {c['slope_stderr']:.3f} "
+                 f"({c['pairs']} configurations)")
+    if "phi_shift" in c:
+        text += (f"; the share difference {c['share_difference']:+.3f} ({c['difference_of']}) "
+                 f"would move φ by {c['phi_shift']:+.4f} ± {c['phi_shift_stderr']:.4f}, against "
+                 f"a φ difference of {c['phi_difference']:+.4f} at these taps")
+    return text
+
+
 def finding_segregation(edwards, points, rows, tmp):
     """The paper's segregation check. Each point's last configuration at a tap's end (the
     newest in the campaign's segregation/POINT.csv, else its folder's checkpoint by `edwards
@@ -867,14 +948,22 @@ def finding_segregation(edwards, points, rows, tmp):
     tests); a protocol is segregated when its pooled p is below 5 % divided by the number of
     protocols, and the profiles changed in time when, besides, its prepared piles' pooled p is
     not. "_profiles" (popped before output): the configurations tested, for the figure."""
-    per_point, chosen, histories = [], {}, {}
-    for p in points:
+    per_point, chosen, histories, configurations = [], {}, {}, []
+    squares = [json.dumps(p.test_volume, sort_keys=True) for p in points]
+    common_square = max(set(squares), key=squares.count) if squares else None
+    for p, square in zip(points, squares):
         profiles = read_profiles(os.path.join(os.path.dirname(os.path.dirname(p.folder)),
                                               "segregation", p.name + ".csv"))
         later = [t for t in profiles if t > 0]
         if later:
             histories.setdefault(p.protocol, {})[p.name] = [
                 (t, segregation_test(profiles[t])) for t in sorted(later)]
+        if square == common_square:
+            phi = {int(r["tap"]): float(r["phi"]) for r in p.rows}
+            for t in later:
+                share = band_share(profiles[t], p.test_volume)
+                if t in phi and share is not None:
+                    configurations.append((p.name, p.protocol, share, phi[t]))
         if later:
             d = profiles[max(later)]
             d["at_tap_boundary"] = True  # the campaign records only configurations at a tap's end
@@ -943,6 +1032,9 @@ def finding_segregation(edwards, points, rows, tmp):
     if in_time:
         text += "; over time (every recorded configuration after tap 0): " + "; ".join(
             in_time_text(proto, t) for proto, t in in_time.items())
+    composition = test_band_composition(configurations) if configurations else None
+    if composition:
+        text += "; " + composition_text(composition)
     n_min = min(rows[q["point"]].get("n", 0) for q in tested)
     by_protocol = {}
     for q in tested:
@@ -953,6 +1045,7 @@ def finding_segregation(edwards, points, rows, tmp):
             c["prepared"][json.dumps(prepared["small_below"])] = prepared  # one per pile
     return {"project": text, "verdict": gated(bool(segregated), n_min), "points": per_point,
             "protocols": groups, "segregated": segregated, "in_time": in_time,
+            "composition": composition,
             "_profiles": by_protocol}
 
 
@@ -1181,7 +1274,11 @@ def findings_markdown(res, rows, figures, docs_dir):
           "in time. Over time: every configuration recorded after tap 0, its χ² − dof averaged "
           "per protocol (0 without segregation; error from the scatter, configurations taken "
           "as independent, their lag-1 correlation beside) and its trend against taps_done "
-          "(one intercept per point; a profile still forming rises).")
+          "(one intercept per point; a profile still forming rises). Composition: the small "
+          "grains' share in the test square's height band at each recorded configuration "
+          "against φ of the same tap (the points of one test square), its slope within points "
+          "times the protocols' difference of mean share: the φ shift composition alone "
+          "would explain.")
     if "series" in res:
         print()
         print("Per series (kde / logistic; β = β_rel + β0 in m⁻²; predictions of each "

@@ -24,6 +24,14 @@ close "$(head -1 "$TMP/facts" | field test_area)" 0.16 || fail "480 mm test area
 # 0.28 - 4 * 0.018 = 0.208 m (docs/physics.md, decision 1).
 a=$("$BIN" expand "$SRC/scenes/paper/negative-g-280-a20.json" --facts | field test_area)
 close "$a" 0.043264 || fail "280 mm test area $a, not 0.208^2"
+# The square itself: two largest diameters (0.036 m) above the floor, centred between the walls.
+v=$("$BIN" expand "$SRC/scenes/paper/negative-g-280-a20.json" --facts | field test_volume)
+python3 - "$v" <<'PY' || fail "280 mm test volume $v"
+import ast, sys
+v = ast.literal_eval(sys.argv[1])
+assert abs(v["size"] - 0.208) < 1e-12 and abs(v["y"] - 0.036) < 1e-12, v
+assert abs(v["x"] - (0.28 - 0.208) / 2) < 1e-12, v
+PY
 # --index picks one point, with or without --facts.
 [ "$("$BIN" expand "$SRC/scenes/paper/rotating-g-480.sweep.json" --index 2 --facts | wc -l)" -eq 1 ] ||
   fail "--index with --facts"

@@ -183,5 +183,23 @@ steady = m.segregation_in_time({f"p{k}": history(lambda t: 0.15) for k in range(
 assert steady["mean_excess_chi2"] > 10 * steady["mean_excess_chi2_stderr"], steady
 assert abs(steady["trend_per_100_taps"]) < 3 * steady["trend_per_100_taps_stderr"], steady
 assert m.segregation_in_time({"p": history(lambda t: 0.0)[:2]}) is None  # fewer than 3
+# The test band's composition: the share between the profile heights nearest the square's
+# edges; a slope dφ/d(share) put in by hand is found within points (each point its own level),
+# and the shift it implies is that slope times the protocols' share difference.
+band = profile([10] * 10 + [30] * 10, [30] * 10 + [10] * 10)  # heights 0..20, 1 apart
+band["heights"] = [float(k) for k in range(21)]
+assert m.band_share(band, {"x": 0, "y": 5.2, "size": 10.0}) == (50 + 150) / 400  # heights 5..15
+configs = []
+for k, (proto, level, share0) in enumerate((("neg", 0.82, 0.52), ("neg", 0.83, 0.53),
+                                            ("rot", 0.815, 0.55), ("rot", 0.818, 0.56))):
+    for j in range(30):
+        x = share0 + rng.gauss(0, 0.01)
+        configs.append((f"p{k}", proto, x, level + 0.05 * (x - share0) + rng.gauss(0, 0.0005)))
+c = m.test_band_composition(configs)
+assert abs(c["slope"] - 0.05) < 4 * c["slope_stderr"] and c["slope_stderr"] < 0.01, c
+assert c["pairs"] == 120 and c["protocols"]["neg"]["configurations"] == 60, c
+assert abs(c["share_difference"] - 0.03) < 0.01, c
+assert abs(c["phi_shift"] - c["slope"] * c["share_difference"]) < 1e-15, c
+assert "dφ/d(share)" in m.composition_text(c)
 PY
 echo "paper_study_findings: ok"
