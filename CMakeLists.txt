@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(edwards VERSION 0.1.0 LANGUAGES CXX)
 
-# Reproducibility (docs/architecture.md): no -ffast-math, no -march=native.
+# Reproducibility (docs/physics.md, "Determinism"): no -ffast-math, no -march=native.
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
