@@ -801,6 +801,25 @@ def pooled(tests):
     return {"chi2": chi2, "dof": dof, "p_value": chi2_sf(chi2, dof) if dof else None}
 
 
+def within_slope(groups):
+    """Least-squares slope of y on x with one intercept per group: {group: [(x, y), ...]} ->
+    (slope, standard error, pairs used) or None."""
+    centred, used = [], 0
+    for pairs in groups.values():
+        if len(pairs) < 2:
+            continue
+        used += 1
+        mx, my = statistics.fmean(x for x, _ in pairs), statistics.fmean(y for _, y in pairs)
+        centred += [(x - mx, y - my) for x, y in pairs]
+    dof = len(centred) - used - 1
+    sxx = sum(x * x for x, _ in centred)
+    if dof < 1 or sxx == 0:
+        return None
+    slope = sum(x * y for x, y in centred) / sxx
+    resid = sum((y - slope * x) ** 2 for x, y in centred) / dof
+    return slope, math.sqrt(resid / sxx), len(centred)
+
+
 def segregation_in_time(histories):
     """The profiles over time (the paper: cumulative curves "not changing in time"): every
     configuration a protocol's points recorded after tap 0, each with segregation_test's χ². Two
@@ -816,22 +835,10 @@ def segregation_in_time(histories):
     excess = [e for _, _, e in rows]
     mean = statistics.fmean(excess)
     mean_err = statistics.stdev(excess) / math.sqrt(n)
-    # Within-point centring removes each point's level: the slope is the common trend.
-    centred = []
-    for p, h in histories.items():
-        if len(h) < 2:
-            continue
-        ts = [t for t, _ in h]
-        es = [q["chi2"] - q["dof"] for _, q in h]
-        mt, me = statistics.fmean(ts), statistics.fmean(es)
-        centred += [(t - mt, e - me) for t, e in zip(ts, es)]
-    sxx = sum(t * t for t, _ in centred)
-    slope = slope_err = None
-    if sxx > 0 and len(centred) > len(histories) + 1:
-        slope = sum(t * e for t, e in centred) / sxx
-        dof = len(centred) - sum(len(h) >= 2 for h in histories.values()) - 1
-        resid = sum((e - slope * t) ** 2 for t, e in centred) / max(dof, 1)
-        slope_err = math.sqrt(resid / sxx)
+    # One intercept per point removes each point's level: the slope is the common trend.
+    trend = within_slope({p: [(t, q["chi2"] - q["dof"]) for t, q in h]
+                          for p, h in histories.items()})
+    slope, slope_err = trend[:2] if trend else (None, None)
     pairs = []
     for h in histories.values():
         es = [q["chi2"] - q["dof"] for _, q in h]
@@ -869,25 +876,6 @@ def band_share(profile, square):
     small = profile["small_below"][hi] - profile["small_below"][lo]
     large = profile["large_below"][hi] - profile["large_below"][lo]
     return small / (small + large) if small + large else None
-
-
-def within_slope(groups):
-    """Least-squares slope of y on x with one intercept per group: {group: [(x, y), ...]} ->
-    (slope, standard error, pairs used) or None."""
-    centred, used = [], 0
-    for pairs in groups.values():
-        if len(pairs) < 2:
-            continue
-        used += 1
-        mx, my = statistics.fmean(x for x, _ in pairs), statistics.fmean(y for _, y in pairs)
-        centred += [(x - mx, y - my) for x, y in pairs]
-    dof = len(centred) - used - 1
-    sxx = sum(x * x for x, _ in centred)
-    if dof < 1 or sxx == 0:
-        return None
-    slope = sum(x * y for x, y in centred) / sxx
-    resid = sum((y - slope * x) ** 2 for x, y in centred) / dof
-    return slope, math.sqrt(resid / sxx), len(centred)
 
 
 def test_band_composition(configurations):
