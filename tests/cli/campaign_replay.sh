@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # scripts/campaign replay: the committed paper study regenerates. The first two taps of a
-# negative-g point of data/paper-study, run again from its scene.json by this build, equal the
-# stored taps.csv bit for bit; a stored value changed in its last digit is found (tap and
+# negative-g and a rotating-g point of data/paper-study (g_p = 6, f = 2), run again from their
+# scene.json by this build, equal the stored taps.csv bit for bit; a stored value changed in its last digit is found (tap and
 # column named, exit 1); bad input exits 2 naming the field. This pins the result bits of the
 # whole engine to the study's data: a change that moves them fails here, on purpose.
 # Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
@@ -15,14 +15,18 @@ REPLAY=(python3 "$SRC/scripts/campaign" replay --bin "$BIN")
 
 # A copy of what replay reads (scene, job, the first taps: they never change once committed),
 # so that a campaign running in the source tree cannot race the test.
-P="$SRC/data/paper-study/points/negative-g-480-a6"
-mkdir -p "$TMP/study/points/a6"
-cp "$P/scene.json" "$P/job.json" "$TMP/study/points/a6/"
-head -n 4 "$P/taps.csv" > "$TMP/study/points/a6/taps.csv"
+for p in negative-g-480-a6:a6 rotating-g-480-f2:f2; do
+  P="$SRC/data/paper-study/points/${p%%:*}"
+  mkdir -p "$TMP/study/points/${p#*:}"
+  cp "$P/scene.json" "$P/job.json" "$TMP/study/points/${p#*:}/"
+  head -n 4 "$P/taps.csv" > "$TMP/study/points/${p#*:}/taps.csv"
+done
 
-"${REPLAY[@]}" "$TMP/study" a6 --taps 2 > "$TMP/ok.txt" || fail "replay of a6: $(cat "$TMP/ok.txt")"
-grep -q '^a6: taps 1-2 identical, bit for bit (stored by 0.1.0+' "$TMP/ok.txt" ||
-  fail "replay output: $(cat "$TMP/ok.txt")"
+"${REPLAY[@]}" "$TMP/study" --taps 2 > "$TMP/ok.txt" || fail "replay: $(cat "$TMP/ok.txt")"
+for p in a6 f2; do
+  grep -q "^$p: taps 1-2 identical, bit for bit (stored by 0.1.0+" "$TMP/ok.txt" ||
+    fail "replay output: $(cat "$TMP/ok.txt")"
+done
 
 # The same folder with tap 2's phi_right one unit in the last place off.
 cp -r "$TMP/study/points/a6" "$TMP/study/points/a6-changed"
