@@ -679,6 +679,143 @@ def findings(edwards, points, rows, min_taps, figures_dir=None, tmp=None):
     return result
 
 
+def wilson(k, n, z=1.96):
+    """The Wilson score interval of a binomial proportion k/n."""
+    if n == 0:
+        return [None, None]
+    p, z2 = k / n, z * z
+    centre, half = (p + z2 / (2 * n)) / (1 + z2 / n), z * math.sqrt(
+        p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
+    return [max(0.0, centre - half), min(1.0, centre + half)]
+
+
+def first_comparison(doc):
+    comps = ((doc or {}).get("protocol_independence") or {}).get("comparisons") or []
+    return comps[0] if comps else {}
+
+
+NULL_MIN_BETA_REL = 300.0  # |β_rel| below this: a ratio to the truth says nothing
+
+
+def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progress=None):
+    """Finding 7's test on series drawn from one ideal-quadron ensemble (scripts/quadron_null.py):
+    the study's analysed points, each at the β of the one-curve logistic fit of all of them and
+    at its kept length, analysed as the study is (its reference, MSER-5, the bootstrap, both
+    estimators). The rejections at 5 % over `replicates` sets are the test's true level in the
+    study's geometry; the share of null p-values at or below the study's is its p calibrated."""
+    from quadron_null import QuadronEnsemble, write_series
+    import random
+    import types
+    analysed = split_points(points, rows, min_taps)[0]
+    if len({p.protocol for p in analysed}) < 2:
+        raise RuntimeError("null: needs analysed points of two protocols")
+    reference = middle(analysed, rows)
+    names = series_names(analysed)
+    labels = {p.name: p.protocol for p in analysed}
+    one = analyze_set(edwards, analysed, reference, "logistic", names)  # one curve for all
+    fit = one.get("ideal_quadron")
+    if not fit or fit.get("nz_over_vg") is None:
+        raise RuntimeError(f"null: no one-curve fit: {one.get('ideal_quadron_error')}")
+    ensemble = QuadronEnsemble(fit["nz_over_vg"], one["grain_area"], one["phi_rlp"],
+                               one["phi_rcp"])
+    fitted = {s["name"]: s for s in one["series"]}
+    truth = {p.name: {"beta_rel": fitted[names[p.name]]["beta_rel"],
+                      "beta": fitted[names[p.name]]["beta_rel"] + fit["beta0"],
+                      "n": fitted[names[p.name]]["n"]} for p in analysed}
+    observed = {m: first_comparison(analyze_set(edwards, analysed, reference, m, names, labels))
+                for m in METHODS}
+    sets = []
+    for r in range(replicates):
+        rng = random.Random(f"{seed}/{r}")
+        folder = os.path.join(tmp, "null", str(r))
+        os.makedirs(folder, exist_ok=True)
+        fake = []
+        for p in analysed:
+            path = os.path.join(folder, f"{p.name}.csv")
+            write_series(path, [ensemble.sample_phi(truth[p.name]["beta"], rng)
+                                for _ in range(truth[p.name]["n"])])
+            fake.append(types.SimpleNamespace(name=p.name, taps_csv=path,
+                                              test_area=p.test_area))
+        ref = next(f for f in fake if f.name == reference.name)
+        one_set = {}
+        for m in METHODS:
+            try:
+                doc = analyze_set(edwards, fake, ref, m, names, labels)
+            except RuntimeError as e:
+                one_set[m] = {"error": str(e)}
+                continue
+            c = first_comparison(doc)
+            est = {s["name"]: s.get("beta_rel") for s in doc["series"]}
+            one_set[m] = {"p_value": c.get("p_value"), "z_nz_over_vg": c.get("z_nz_over_vg"),
+                          "joint": c.get("joint"),
+                          "beta_rel": {p.name: est.get(names[p.name]) for p in analysed}}
+        sets.append(one_set)
+        if progress:
+            progress(r + 1, replicates)
+    summary = {}
+    for m in METHODS:
+        ok = [s[m] for s in sets if s[m].get("p_value") is not None]
+        ps = [s["p_value"] for s in ok]
+        k = sum(p < 0.05 for p in ps)
+        zs = [s["z_nz_over_vg"] for s in ok if s.get("z_nz_over_vg") is not None]
+        p_obs = observed[m].get("p_value")
+        ratios = {}
+        for proto in sorted({p.protocol for p in analysed}):
+            rs = [s["beta_rel"][p.name] / truth[p.name]["beta_rel"] for s in ok for p in analysed
+                  if p.protocol == proto and abs(truth[p.name]["beta_rel"]) > NULL_MIN_BETA_REL
+                  and s["beta_rel"].get(p.name) is not None]
+            ratios[proto] = {"median": statistics.median(rs) if rs else None, "values": len(rs)}
+        summary[m] = {
+            "sets": len(ok), "failed": len(sets) - len(ok), "rejected": k,
+            "rejection_rate": k / len(ok) if ok else None, "rejection_rate_ci95": wilson(k, len(ok)),
+            "observed_p_value": p_obs, "observed_z_nz_over_vg": observed[m].get("z_nz_over_vg"),
+            "calibrated_p_value": (1 + sum(p <= p_obs for p in ps)) / (1 + len(ps))
+            if p_obs is not None and ps else None,
+            "z_nz_over_vg_mean": statistics.fmean(zs) if zs else None,
+            "z_nz_over_vg_sd": statistics.stdev(zs) if len(zs) > 1 else None,
+            "beta_rel_over_truth": ratios}
+    for s in sets:  # the per-series values are in the medians above; the sets keep the test
+        for v in s.values():
+            v.pop("beta_rel", None)
+    return {"replicates": replicates, "seed": seed, "reference": reference.name,
+            "ensemble": {"quadrons": ensemble.quadrons, "grain_area": ensemble.grain_area,
+                         "nz_over_vg": ensemble.nz_over_vg(), "fitted_nz_over_vg": fit["nz_over_vg"],
+                         "beta0": fit["beta0"], "phi_rlp": one["phi_rlp"], "phi_rcp": one["phi_rcp"]},
+            "points": {p.name: {"protocol": p.protocol, **truth[p.name],
+                                "phi_mean_model": ensemble.grain_area
+                                / ensemble.mean_volume(truth[p.name]["beta"])}
+                       for p in analysed},
+            "summary": summary, "sets": sets}
+
+
+def null_markdown(res):
+    e, s = res["ensemble"], res["summary"]
+    print(f"Series drawn from one ideal-quadron ensemble (`scripts/quadron_null.py`): "
+          f"N z̄ = {e['quadrons']} quadrons in V_g = {e['grain_area']:.5f} m² "
+          f"(N z̄/V_g = {e['nz_over_vg']:.1f} m⁻², the study's one-curve logistic fit "
+          f"{e['fitted_nz_over_vg']:.1f}), each of the {len(res['points'])} analysed points at "
+          f"the β of that fit (β0 = {e['beta0']:.0f} m⁻² plus its β_rel) and its kept length, "
+          f"taps independent; {res['replicates']} sets (seed {res['seed']}), each analysed as "
+          f"the study is (reference {res['reference']}, MSER-5, the bootstrap, one joint fit).")
+    print()
+    print("| estimator | the study's p | null sets rejected at 5 % | rate (95 % interval) | "
+          "the study's p calibrated | z(N z̄/V_g): study; null mean ± sd | "
+          "β_rel / truth on null, median: " + "; ".join(
+              sorted(next(iter(s.values()))["beta_rel_over_truth"])) + " |")
+    print("|---|---|---|---|---|---|---|")
+    for m, v in s.items():
+        lo, hi = v["rejection_rate_ci95"]
+        rate = "–" if v["rejection_rate"] is None else (
+            f"{100 * v['rejection_rate']:.1f} % ({100 * lo:.1f}–{100 * hi:.1f} %)")
+        fail = f" ({v['failed']} failed)" if v["failed"] else ""
+        ratios = "; ".join(pm(r["median"], None, 3) for _, r in sorted(
+            v["beta_rel_over_truth"].items()))
+        print(f"| {m} | {pm(v['observed_p_value'], None, 3)} | {v['rejected']} of {v['sets']}"
+              f"{fail} | {rate} | {pm(v['calibrated_p_value'], None, 3)} | "
+              f"{pm(v['observed_z_nz_over_vg'], None, 2)}; {pm(v['z_nz_over_vg_mean'], None, 2)}"
+              f" ± {pm(v['z_nz_over_vg_sd'], None, 2)} | {ratios} |")
+
+
 def mirror_reading(base_ci, mirror_ci):
     """What a point and its mirror image say about the turn's sense: both intervals clear of
     0 with opposite signs, the sense makes the difference; the same sign, it does not."""
@@ -1355,7 +1492,14 @@ def main():
     f.add_argument("--json", metavar="FILE", help="also write the findings as JSON to FILE")
     f.add_argument("--figures", metavar="OUTDIR",
                    help="draw the figures there with edwards plot (PNG, SVG, JSON)")
-    for s in (r, f):
+    n = sub.add_parser("null", help="finding 7's protocol-independence test calibrated on "
+                       "series drawn from one ideal-quadron ensemble at the study's points")
+    n.add_argument("--min-taps", type=int, default=100,
+                   help="the points findings analyses (default 100, as findings)")
+    n.add_argument("--replicates", type=int, default=200, help="synthetic sets (default 200)")
+    n.add_argument("--seed", type=int, default=1, help="the sets' generator seed (default 1)")
+    n.add_argument("--json", metavar="FILE", help="also write the result as JSON to FILE")
+    for s in (r, f, n):
         s.add_argument("dir", nargs="?", default=os.path.join(ROOT, "data", "paper-study"))
         s.add_argument("--edwards", default=os.path.join(ROOT, "build", "bin", "edwards"))
         s.add_argument("--markdown", action="store_true")
@@ -1390,7 +1534,13 @@ def splice_markers(command):
 def run_command(args, parser):
     if args.command == "findings" and args.min_taps < 50:
         parser.error("--min-taps: edwards analyze needs at least 50 taps")
+    if args.command == "null" and args.replicates < 1:
+        parser.error("--replicates: at least 1")
+    if args.command == "null" and args.min_taps < 50:
+        parser.error("--min-taps: edwards analyze needs at least 50 taps")
     points = load_points(args.dir, args.edwards)
+    if args.command == "null":
+        return run_null(args, points)
     if args.command == "report":
         points = [p for p in points if len(p.rows) >= args.min_taps]
     with tempfile.TemporaryDirectory() as tmp:
@@ -1435,6 +1585,28 @@ def run_command(args, parser):
         print()
     return 0
 
+
+def run_null(args, points):
+    rows = {}
+    for p in points:
+        s = analyze(args.edwards, p, "auto")
+        rows[p.name] = {"n": s.get("n", 0), "phi_mean": s.get("phi_mean")}
+    def progress(done, total):
+        if done % 10 == 0 or done == total:
+            print(f"null: {done} of {total} sets", file=sys.stderr, flush=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        res = clean(protocol_null(args.edwards, points, rows, args.min_taps, args.replicates,
+                                  args.seed, tmp, progress))
+    if args.json:
+        with open(args.json, "w") as out:
+            json.dump(res, out, indent=1, allow_nan=False)
+            out.write("\n")
+    if args.markdown:
+        null_markdown(res)
+    elif not args.json:
+        json.dump(res, sys.stdout, indent=1, allow_nan=False)
+        print()
+    return 0
 
 if __name__ == "__main__":
     try:
