@@ -199,6 +199,10 @@ done
 grep -q 'running (pid' status.txt || fail "status does not see the run: $(cat status.txt)"
 grep -Eq '^a +[0-9]+/200 +[A-Z]+ +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
 grep -Eq '^b +[0-9]+/120 +[A-Z]+ +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
+# Without --bin status uses the binaries the run pinned (camp/.work/bin), not the environment's.
+EDWARDS_BIN=/nonexistent campaign status camp > status2.txt 2>&1 ||
+  fail "status without a build: $(cat status2.txt)"
+grep -Eq '^a +[0-9]+/200 ' status2.txt || fail "status with the pinned copy: $(cat status2.txt)"
 expect_error 2 'a campaign runs there already' campaign run camp --for 5m
 kill -TERM $campaign_pid
 rc=0
