@@ -724,6 +724,15 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
                       "n": fitted[names[p.name]]["n"]} for p in analysed}
     observed = {m: first_comparison(analyze_set(edwards, analysed, reference, m, names, labels))
                 for m in METHODS}
+    # The same test of the study's series with each analysed point as the reference: a
+    # verdict that holds for one reference and not for another is the estimator's.
+    by_reference = {m: [] for m in METHODS}
+    for other in analysed:
+        for m in METHODS:
+            c = (observed[m] if other is reference else
+                 first_comparison(analyze_set(edwards, analysed, other, m, names, labels)))
+            by_reference[m].append({"reference": other.name, "p_value": c.get("p_value"),
+                                    "z_nz_over_vg": c.get("z_nz_over_vg")})
     sets = []
     for r in range(replicates):
         rng = random.Random(f"{seed}/{r}")
@@ -769,6 +778,7 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             "sets": len(ok), "failed": len(sets) - len(ok), "rejected": k,
             "rejection_rate": k / len(ok) if ok else None, "rejection_rate_ci95": wilson(k, len(ok)),
             "observed_p_value": p_obs, "observed_z_nz_over_vg": observed[m].get("z_nz_over_vg"),
+            "by_reference": by_reference[m],
             "calibrated_p_value": (1 + sum(p <= p_obs for p in ps)) / (1 + len(ps))
             if p_obs is not None and ps else None,
             "z_nz_over_vg_mean": statistics.fmean(zs) if zs else None,
@@ -814,6 +824,25 @@ def null_markdown(res):
               f"{fail} | {rate} | {pm(v['calibrated_p_value'], None, 3)} | "
               f"{pm(v['observed_z_nz_over_vg'], None, 2)}; {pm(v['z_nz_over_vg_mean'], None, 2)}"
               f" ± {pm(v['z_nz_over_vg_sd'], None, 2)} | {ratios} |")
+    print()
+    print("The study's series with each analysed point as the reference (the report uses "
+          f"{res['reference']}, the middle in φ̄):")
+    print()
+    print("| estimator | p: smallest, median, largest | below 5 % | z(N z̄/V_g): smallest, "
+          "largest | smallest p with |")
+    print("|---|---|---|---|---|")
+    for m, v in s.items():
+        rs = [r for r in v["by_reference"] if r["p_value"] is not None]
+        if not rs:
+            print(f"| {m} | – | – | – | – |")
+            continue
+        ps_ = sorted(r["p_value"] for r in rs)
+        zs = [r["z_nz_over_vg"] for r in rs if r["z_nz_over_vg"] is not None]
+        low = min(rs, key=lambda r: r["p_value"])
+        print(f"| {m} | {ps_[0]:.3f}, {statistics.median(ps_):.3f}, {ps_[-1]:.3f} | "
+              f"{sum(p < 0.05 for p in ps_)} of {len(ps_)} | "
+              f"{pm(min(zs, default=None), None, 2)}, {pm(max(zs, default=None), None, 2)} | "
+              f"{low['reference']} |")
 
 
 def mirror_reading(base_ci, mirror_ci):

@@ -3,7 +3,7 @@
 # model's analytic mean and variance (eq. (phiidealquadr), (volflukbetarelation)); the C++ fit
 # (`edwards analyze`, logistic) recovers the ensemble's N z̄/V_g and β0 from series drawn at six
 # β; `null` on six committed points cut to 150 taps (the campaign's folder grows: the test must
-# not depend on how far it got) gives both estimators' summaries, its observed p is finding 7's
+# not depend on how far it got) gives both estimators' summaries and the test with each point as the reference, its observed p is finding 7's
 # p of `findings` on the same folder, a second run with the same seed gives the same sets; bad
 # arguments name the field. Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
 set -euo pipefail
@@ -100,6 +100,11 @@ for m in ("kde", "logistic"):
     assert abs(s["observed_p_value"] - obs) < 1e-12, (m, s["observed_p_value"], obs)
     for proto, v in s["beta_rel_over_truth"].items():
         assert v["median"] is None or 0.3 < v["median"] < 3, (m, proto, v)
+    refs = s["by_reference"]
+    assert sorted(x["reference"] for x in refs) == sorted(r["points"]), refs
+    mine = next(x for x in refs if x["reference"] == r["reference"])
+    assert mine["p_value"] == s["observed_p_value"]
+    assert all(x["p_value"] is None or 0 <= x["p_value"] <= 1 for x in refs)
     for one in r["sets"]:
         assert one[m].get("p_value") is None or 0 <= one[m]["p_value"] <= 1
 e = r["ensemble"]
@@ -108,7 +113,7 @@ for name, p in r["points"].items():
     assert p["n"] <= 150 and abs(p["phi_mean_model"] - 0.82) < 0.02, (name, p)
 print("null:", {m: (s["rejected"], s["calibrated_p_value"]) for m, s in r["summary"].items()})
 PY
-grep -q '^| kde | ' "$TMP/null.md" && grep -q '^| logistic | ' "$TMP/null.md" \
+[ "$(grep -c '^| kde | ' "$TMP/null.md")" = 2 ] && [ "$(grep -c '^| logistic | ' "$TMP/null.md")" = 2 ] \
   || fail "the markdown has no row per estimator"
 
 # 4. Bad input names the field.
