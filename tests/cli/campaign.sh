@@ -215,6 +215,8 @@ check_stop SIGTERM
 # 4. To the end.
 campaign run camp --for 5m --export-every 1s || fail "resumed campaign exited $?"
 grep -q 'stopping: every point has ended' camp/.work/campaign.log || fail "did not end"
+# Each export that grew a series says so (a went from under 200 to 200 in the clone's runs).
+grep -Eq 'exported: (.*, )?a [0-9]+→200(,|$)' camp/.work/campaign.log || fail "no export line of a's end"
 grep -Eq 'warning|error' camp/.work/campaign.log && fail "warnings in the resumed runs"
 cd "$work"
 for p in a b; do
