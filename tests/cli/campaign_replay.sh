@@ -5,12 +5,8 @@
 # column named, exit 1); bad input exits 2 naming the field. This pins the result bits of the
 # whole engine to the study's data: a change that moves them fails here, on purpose.
 # Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
-set -euo pipefail
-BIN="$1"
-SRC="$2"
-TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+# shellcheck source=lib/preamble.bash
+source "$(dirname "${BASH_SOURCE[0]}")/lib/preamble.bash"
 REPLAY=(python3 "$SRC/scripts/campaign" replay --bin "$BIN")
 
 # A copy of what replay reads (scene, job, the first taps: they never change once committed),

@@ -3,12 +3,8 @@
 # decisions changed, the pilot kept, --taps-now for rounds; the campaign file it writes is one
 # that scripts/campaign accepts.
 # Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
-set -euo pipefail
-BIN="$1"
-SRC="$2"
-TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+# shellcheck source=lib/preamble.bash
+source "$(dirname "${BASH_SOURCE[0]}")/lib/preamble.bash"
 cd "$TMP"
 mkdir -p data/paper-study
 cp -r "$SRC/scenes" scenes

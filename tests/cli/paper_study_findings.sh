@@ -4,12 +4,8 @@
 # below --min-taps is listed as not analysed, pilots and -dtX twins are left out, the β, fit and
 # protocol p-value are those of a direct `edwards analyze` of the same series, the figures exist.
 # Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
-set -euo pipefail
-BIN="$1"
-SRC="$2"
-TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+# shellcheck source=lib/preamble.bash
+source "$(dirname "${BASH_SOURCE[0]}")/lib/preamble.bash"
 T="$SRC/data/timestep-study/points"
 P="$TMP/study/points"
 mkdir -p "$P"
@@ -19,7 +15,10 @@ cp -r "$T/negative-g-a10-gear6-5e-06" "$P/negative-g-a15"
 cp -r "$T/rotating-g-f0p5-verlet-5e-05" "$P/rotating-g-f0p5"
 cp -r "$T/rotating-g-f1p5-verlet-5e-05" "$P/rotating-g-f1p5"
 cp -r "$T/rotating-g-f0p5-gear6-1e-05" "$P/rotating-g-f1"
-cp -r "$T/rotating-g-f0p5-gear6-5e-06" "$P/rotating-g-f2"  # 90 taps: below --min-taps
+# 90 taps: below --min-taps (cut: the time-step campaign's folder grows).
+cp -r "$T/rotating-g-f0p5-gear6-5e-06" "$P/rotating-g-f2"
+head -91 "$P/rotating-g-f2/taps.csv" > "$P/taps.tmp" && mv "$P/taps.tmp" "$P/rotating-g-f2/taps.csv"
+rm -f "$P/rotating-g-f2/checkpoint.bin"
 cp -r "$T/negative-g-a10-gear6-1e-05" "$P/pilot-negative-g-a10"
 cp -r "$T/negative-g-a20-gear6-1e-05" "$P/negative-g-a20-dt1e-05"
 # Another test area; its taps cut away (the campaign's folder grows: the test must not depend

@@ -6,12 +6,8 @@
 # not depend on how far it got) gives both estimators' summaries and the test with each point as the reference, its observed p is finding 7's
 # p of `findings` on the same folder, a second run with the same seed gives the same sets; bad
 # arguments name the field. Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
-set -euo pipefail
-BIN="$1"
-SRC="$2"
-TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+# shellcheck source=lib/preamble.bash
+source "$(dirname "${BASH_SOURCE[0]}")/lib/preamble.bash"
 
 # 1. The sampler against the analytic moments: at each β, 4000 draws of V; the mean within 4
 #    of its standard errors (σ_V/√n), the variance within 4 of the sample variance's (σ_V²

@@ -4,12 +4,8 @@
 # -clockwise image gives a mirror check; a point and its -dtX twin give a time-step check
 # whose p-values are edwards compare's.
 # Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
-set -euo pipefail
-BIN="$1"
-SRC="$2"
-TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+# shellcheck source=lib/preamble.bash
+source "$(dirname "${BASH_SOURCE[0]}")/lib/preamble.bash"
 P="$SRC/data/timestep-study/points"
 mkdir -p "$TMP/study/points"
 cp -r "$P/negative-g-a10-verlet-5e-05" "$TMP/study/points/a10"
