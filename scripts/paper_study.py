@@ -29,10 +29,8 @@ Every number comes from the edwards binary (analysis) or is a plain count or mea
 column; the test square's area comes from `edwards expand --facts` (the scene's own rule).
 """
 import argparse
-import contextlib
 import csv
 import functools
-import io
 import json
 import math
 import os
@@ -41,6 +39,8 @@ import statistics
 import subprocess
 import sys
 import tempfile
+
+import markdown_block
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -1539,25 +1539,12 @@ def main():
     args = parser.parse_args()
     if args.into:
         args.markdown = True
-        begin, end = splice_markers(args.command)
-        with open(args.into) as fh:
-            text = fh.read()
-        if text.count(begin) != 1 or text.count(end) != 1 or text.index(begin) > text.index(end):
-            parser.error(f"--into {args.into}: needs one line '{begin}' before one '{end}'")
-        out = io.StringIO()
-        with contextlib.redirect_stdout(out):
-            code = run_command(args, parser)
-        head, rest = text.split(begin, 1)
-        tail = rest.split(end, 1)[1]
-        with open(args.into + ".tmp", "w") as fh:
-            fh.write(head + begin + "\n" + out.getvalue().strip("\n") + "\n" + end + tail)
-        os.replace(args.into + ".tmp", args.into)
-        return code
+        name = f"paper_study.py {args.command}"
+        why = markdown_block.check(args.into, name)
+        if why:
+            parser.error(why)
+        return markdown_block.into(args.into, name, lambda: run_command(args, parser))
     return run_command(args, parser)
-
-
-def splice_markers(command):
-    return (f"<!-- paper_study.py {command}: begin -->", f"<!-- paper_study.py {command}: end -->")
 
 
 def run_command(args, parser):

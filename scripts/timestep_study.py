@@ -4,6 +4,7 @@ time step"): the report over the campaign data/timestep-study (docs/campaign.md)
 
   scripts/campaign run data/timestep-study --for 2h      # runs or resumes the study
   scripts/timestep_study.py report [--edwards build/bin/edwards] [--markdown]
+                                  [--into docs/convergence.md]
 
 `report` analyses each point's points/NAME/taps.csv with `edwards analyze` (the first 10 taps
 discarded, points with fewer than 60 taps left out) and prints, per intensity and setting, φ̄
@@ -22,6 +23,8 @@ import math
 import os
 import subprocess
 import sys
+
+import markdown_block
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -149,8 +152,18 @@ def main():
     r = sub.add_parser("report")
     r.add_argument("--edwards", default=os.path.join(ROOT, "build", "bin", "edwards"))
     r.add_argument("--markdown", action="store_true")
+    r.add_argument("--into", metavar="FILE",
+                   help="the markdown table into FILE, between the lines '<!-- timestep_study.py "
+                        "report: begin -->' and '<!-- timestep_study.py report: end -->' "
+                        "(docs/convergence.md), the rest of FILE unchanged")
     a = p.parse_args()
-    report(a.edwards, a.markdown)
+    if a.into:
+        why = markdown_block.check(a.into, "timestep_study.py report")
+        if why:
+            p.error(why)
+        markdown_block.into(a.into, "timestep_study.py report", lambda: report(a.edwards, True))
+    else:
+        report(a.edwards, a.markdown)
 
 
 if __name__ == "__main__":
