@@ -12,6 +12,7 @@
 #include "edwards/v1/edwards.grpc.pb.h"
 #include "engine/analysis/analysis_json.h"
 #include "engine/analysis/analyze.h"
+#include "engine/analysis/ideal_quadron.h"
 #include "engine/analysis/tap_series.h"
 
 namespace edwards::cli {
@@ -26,8 +27,8 @@ struct AnalyzeArgs {
   std::vector<std::string> references;
   double grain_area = 0.0;
   double test_area = 0.0;
-  double rlp = 0.81;
-  double rcp = 0.855;
+  double rlp = analysis::PackingLimits{}.phi_rlp;  // the model's defaults, one home
+  double rcp = analysis::PackingLimits{}.phi_rcp;
   std::string kernel = "gaussian";
   std::string method = "kde";
   DiscardOption discard;

@@ -20,6 +20,8 @@ void add_job_folder_commands(CLI::App& app);
 void add_expand_command(CLI::App& app);
 // compare: two tap series, the same steady state? (the paper's time-step check).
 void add_compare_command(CLI::App& app);
+// sample: a tap series from the ideal-quadron ensemble (known answers for the analysis).
+void add_sample_command(CLI::App& app);
 // plot: the figures, drawn by client/plot/edwards_plot.py (docs/plotting.md).
 void add_plot_command(CLI::App& app, const ServerOptions& server);
 

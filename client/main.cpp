@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   edwards::cli::add_convergence_command(app);
   edwards::cli::add_analyze_command(app);
   edwards::cli::add_compare_command(app);
+  edwards::cli::add_sample_command(app);
   const auto& server = edwards::cli::add_server_options(app);
   edwards::cli::add_job_commands(app);
   edwards::cli::add_task_command(app);

@@ -698,13 +698,13 @@ NULL_MIN_BETA_REL = 300.0  # |β_rel| below this: a ratio to the truth says noth
 
 
 def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progress=None):
-    """Finding 7's test on series drawn from one ideal-quadron ensemble (scripts/quadron_null.py):
-    the study's analysed points, each at the β of the one-curve logistic fit of all of them and
-    at its kept length, analysed as the study is (its reference, MSER-5, the bootstrap, both
-    estimators). The rejections at 5 % over `replicates` sets are the test's true level in the
-    study's geometry; the share of null p-values at or below the study's is its p calibrated."""
-    from quadron_null import QuadronEnsemble, write_series
-    import random
+    """Finding 7's test on series drawn from one ideal-quadron ensemble (`edwards sample`:
+    N z̄ = the one-curve logistic fit's N z̄/V_g times V_g, to the nearest cell): the study's
+    analysed points, each at the β that fit gives it and at its kept length, analysed as the
+    study is (its reference, MSER-5, the bootstrap, both estimators). One curve for both
+    protocols by construction, so the rejections at 5 % over `replicates` sets are the test's
+    true level in the study's geometry and the share of null p-values at or below the study's
+    is its p calibrated. Set r's series i (analysed order) has seed seed·10⁶ + r·10³ + i."""
     import types
     analysed = split_points(points, rows, min_taps)[0]
     if len({p.protocol for p in analysed}) < 2:
@@ -716,8 +716,10 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
     fit = one.get("ideal_quadron")
     if not fit or fit.get("nz_over_vg") is None:
         raise RuntimeError(f"null: no one-curve fit: {one.get('ideal_quadron_error')}")
-    ensemble = QuadronEnsemble(fit["nz_over_vg"], one["grain_area"], one["phi_rlp"],
-                               one["phi_rcp"])
+    grain_area = one["grain_area"]
+    cells = max(1, round(fit["nz_over_vg"] * grain_area))
+    if len(analysed) >= 1000:
+        raise RuntimeError("null: at most 999 points (the seeds' rule)")
     fitted = {s["name"]: s for s in one["series"]}
     truth = {p.name: {"beta_rel": fitted[names[p.name]]["beta_rel"],
                       "beta": fitted[names[p.name]]["beta_rel"] + fit["beta0"],
@@ -735,14 +737,15 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
                                     "z_nz_over_vg": c.get("z_nz_over_vg")})
     sets = []
     for r in range(replicates):
-        rng = random.Random(f"{seed}/{r}")
         folder = os.path.join(tmp, "null", str(r))
         os.makedirs(folder, exist_ok=True)
         fake = []
-        for p in analysed:
+        for i, p in enumerate(analysed):
             path = os.path.join(folder, f"{p.name}.csv")
-            write_series(path, [ensemble.sample_phi(truth[p.name]["beta"], rng)
-                                for _ in range(truth[p.name]["n"])])
+            run([edwards, "sample", "--cells", str(cells), "--grain-area", repr(grain_area),
+                 "--rlp", repr(one["phi_rlp"]), "--rcp", repr(one["phi_rcp"]),
+                 "--beta", repr(truth[p.name]["beta"]), "--taps", str(truth[p.name]["n"]),
+                 "--seed", str(seed * 10**6 + r * 10**3 + i), "--out", path])
             fake.append(types.SimpleNamespace(name=p.name, taps_csv=path,
                                               test_area=p.test_area))
         ref = next(f for f in fake if f.name == reference.name)
@@ -788,19 +791,16 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
         for v in s.values():
             v.pop("beta_rel", None)
     return {"replicates": replicates, "seed": seed, "reference": reference.name,
-            "ensemble": {"quadrons": ensemble.quadrons, "grain_area": ensemble.grain_area,
-                         "nz_over_vg": ensemble.nz_over_vg(), "fitted_nz_over_vg": fit["nz_over_vg"],
+            "ensemble": {"quadrons": cells, "grain_area": grain_area,
+                         "nz_over_vg": cells / grain_area, "fitted_nz_over_vg": fit["nz_over_vg"],
                          "beta0": fit["beta0"], "phi_rlp": one["phi_rlp"], "phi_rcp": one["phi_rcp"]},
-            "points": {p.name: {"protocol": p.protocol, **truth[p.name],
-                                "phi_mean_model": ensemble.grain_area
-                                / ensemble.mean_volume(truth[p.name]["beta"])}
-                       for p in analysed},
+            "points": {p.name: {"protocol": p.protocol, **truth[p.name]} for p in analysed},
             "summary": summary, "sets": sets}
 
 
 def null_markdown(res):
     e, s = res["ensemble"], res["summary"]
-    print(f"Series drawn from one ideal-quadron ensemble (`scripts/quadron_null.py`): "
+    print(f"Series drawn from one ideal-quadron ensemble (`edwards sample`): "
           f"N z̄ = {e['quadrons']} quadrons in V_g = {e['grain_area']:.5f} m² "
           f"(N z̄/V_g = {e['nz_over_vg']:.1f} m⁻², the study's one-curve logistic fit "
           f"{e['fitted_nz_over_vg']:.1f}), each of the {len(res['points'])} analysed points at "

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# scripts/quadron_null.py and `scripts/paper_study.py null`. The ensemble's taps against the
-# model's analytic mean and variance (eq. (phiidealquadr), (volflukbetarelation)); the C++ fit
+# `edwards sample` and `scripts/paper_study.py null`. The ensemble's taps against the model's
+# analytic mean and variance (eq. (meanvolumeideal), (sigmaVvonv)), written out here; the fit
 # (`edwards analyze`, logistic) recovers the ensemble's N z̄/V_g and β0 from series drawn at six
 # β; `null` on six committed points cut to 150 taps (the campaign's folder grows: the test must
 # not depend on how far it got) gives both estimators' summaries and the test with each point as the reference, its observed p is finding 7's
@@ -9,55 +9,66 @@
 # shellcheck source=lib/preamble.bash
 source "$(dirname "${BASH_SOURCE[0]}")/lib/preamble.bash"
 
-# 1. The sampler against the analytic moments: at each β, 4000 draws of V; the mean within 4
-#    of its standard errors (σ_V/√n), the variance within 4 of the sample variance's (σ_V²
-#    √(2/(n−1)); the sum of 75 quadrons is close to normal, so that error holds to a few %).
-PYTHONPATH="$SRC/scripts" python3 - <<'PY' || fail "sampler moments"
-import math, random
-from quadron_null import QuadronEnsemble
-e = QuadronEnsemble(570.0, 0.1316, 0.81, 0.855)
-assert e.quadrons == 75, e.quadrons
-rng = random.Random(7)
-n = 4000
-for beta in (-2000.0, 0.0, 3000.0, 8000.0, 14000.0):
-    vs = [e.grain_area / e.sample_phi(beta, rng) for _ in range(n)]
+# 1. `edwards sample` against the model's analytic moments, written out here: each cell's volume
+#    uniform in [v0 − Δ, v0 + Δ] weighted by e^(−βv), v0 = V_g/(N φ_rlp), Δ = v0 − V_g/(N φ_rcp),
+#    so E[V] = N (v0 − Δ L(βΔ)) and Var V = N Δ² L'(βΔ), L(x) = coth x − 1/x. At each β 4000
+#    draws: the mean within 4 of its standard errors (σ_V/√n), the variance within 4 of the
+#    sample variance's (σ_V² √(2/(n−1)); the sum of 75 cells is close to normal). The same seed
+#    gives the same file; bad input names the field.
+python3 - "$BIN/edwards" "$TMP" <<'PY' || fail "edwards sample's moments"
+import csv, math, subprocess, sys
+edwards, tmp = sys.argv[1:3]
+n_cells, vg, rlp, rcp, n = 75, 0.1316, 0.81, 0.855, 4000
+v0 = vg / (n_cells * rlp)
+delta = v0 - vg / (n_cells * rcp)
+for k, beta in enumerate((-2000.0, 0.0, 3000.0, 8000.0, 14000.0)):
+    path = f"{tmp}/m{k}.csv"
+    subprocess.run([edwards, "sample", "--cells", str(n_cells), "--grain-area", repr(vg),
+                    "--beta", repr(beta), "--taps", str(n), "--seed", str(k + 3), "--out", path],
+                   check=True)
+    vs = [vg / float(r["phi"]) for r in csv.DictReader(open(path))]
+    assert len(vs) == n
+    x = beta * delta
+    lang = x / 3 if abs(x) < 1e-6 else 1 / math.tanh(x) - 1 / x
+    dlang = 1 / 3 if abs(x) < 1e-4 else 1 / x**2 - 1 / math.sinh(x) ** 2
+    m0, v0_ = n_cells * (v0 - delta * lang), n_cells * delta**2 * dlang
     mean = math.fsum(vs) / n
     var = math.fsum((v - mean) ** 2 for v in vs) / (n - 1)
-    m0, v0 = e.mean_volume(beta), e.volume_variance(beta)
-    zm = (mean - m0) / math.sqrt(v0 / n)
-    zv = (var - v0) / (v0 * math.sqrt(2.0 / (n - 1)))
+    zm = (mean - m0) / math.sqrt(v0_ / n)
+    zv = (var - v0_) / (v0_ * math.sqrt(2.0 / (n - 1)))
     print(f"beta {beta:7.0f}: mean z {zm:+.2f}, variance z {zv:+.2f}")
     assert abs(zm) < 4 and abs(zv) < 4, (beta, zm, zv)
-    # The extremes of 1/φ are the model's 1/φ_rcp and 1/φ_rlp + (1/φ_rlp − 1/φ_rcp).
-    lo = e.grain_area / 0.81 - e.quadrons * e.half_width
-    assert all(v >= lo - 1e-12 for v in vs)
-# β = 0: the mean is V_g/φ_rlp exactly, the variance N z̄ Δ_q²/3.
-assert abs(e.mean_volume(0.0) - e.grain_area / 0.81) < 1e-15
-assert abs(e.volume_variance(0.0) - e.quadrons * e.half_width ** 2 / 3) < 1e-18
+    assert min(vs) >= n_cells * (v0 - delta) - 1e-12 and max(vs) <= n_cells * (v0 + delta) + 1e-12
 PY
+"$BIN/edwards" sample --cells 9 --grain-area 0.1 --beta 5000 --taps 50 --seed 2 > "$TMP/s1.csv"
+"$BIN/edwards" sample --cells 9 --grain-area 0.1 --beta 5000 --taps 50 --seed 2 --out "$TMP/s2.csv"
+cmp -s "$TMP/s1.csv" "$TMP/s2.csv" || fail "sample: the same seed gave another series"
+for bad in "--cells 0:--cells" "--grain-area -1:--grain-area" "--taps 0:--taps" \
+           "--rcp 0.8:--rcp" "--beta nan:--beta"; do
+  args=${bad%%:*} field=${bad##*:}
+  set +e
+  # shellcheck disable=SC2086
+  "$BIN/edwards" sample --cells 9 --grain-area 0.1 --beta 1 --taps 5 $args > /dev/null 2> "$TMP/e"
+  c=$?
+  set -e
+  [ "$c" = 2 ] && grep -q -- "$field" "$TMP/e" || fail "sample $args: exit $c, $(cat "$TMP/e")"
+done
 
-# 2. The C++ fit recovers the ensemble: six series of 600 taps at β0 + β_rel, the reference
-#    at β_rel = 0; N z̄/V_g and β0 within 4 of their standard errors.
-PYTHONPATH="$SRC/scripts" python3 - "$TMP" > "$TMP/args" <<'PY'
-import random, sys
-from quadron_null import QuadronEnsemble, write_series
-e = QuadronEnsemble(570.0, 0.1316, 0.81, 0.855)
-rng = random.Random(11)
-beta0 = 8000.0
-for i, br in enumerate((-4500.0, -2500.0, -1000.0, 0.0, 2500.0, 6000.0)):
-    path = f"{sys.argv[1]}/s{i}.csv"
-    write_series(path, [e.sample_phi(beta0 + br, rng) for _ in range(600)])
-    print(f"--series s{i}={path}")
-print(f"TRUTH {e.nz_over_vg()!r} {beta0!r}")
-PY
-read -r _ NZ B0 < <(grep TRUTH "$TMP/args")
-# shellcheck disable=SC2046
-"$BIN/edwards" analyze $(grep -v TRUTH "$TMP/args") --reference s3 --test-area 0.16 \
-  --method logistic --json > "$TMP/fit.json"
-python3 - "$TMP/fit.json" "$NZ" "$B0" <<'PY' || fail "the fit does not recover the ensemble"
+# 2. The fit recovers the ensemble: six series of 600 taps at β0 + β_rel, the reference at
+#    β_rel = 0; `edwards analyze`'s N z̄/V_g and β0 within 4 of their standard errors.
+args=()
+for i in 0 1 2 3 4 5; do
+  br=$(echo "-4500 -2500 -1000 0 2500 6000" | cut -d' ' -f$((i + 1)))
+  "$BIN/edwards" sample --cells 75 --grain-area 0.1316 --beta $((8000 + br)) --taps 600 \
+    --seed $((11 + i)) --out "$TMP/s$i.csv"
+  args+=(--series "s$i=$TMP/s$i.csv")
+done
+"$BIN/edwards" analyze "${args[@]}" --reference s3 --grain-area 0.1316 --method logistic \
+  --json > "$TMP/fit.json"
+python3 - "$TMP/fit.json" <<'PY' || fail "the fit does not recover the ensemble"
 import json, sys
 q = json.load(open(sys.argv[1]))["ideal_quadron"]
-nz, b0 = float(sys.argv[2]), float(sys.argv[3])
+nz, b0 = 75 / 0.1316, 8000.0
 z_nz = (q["nz_over_vg"] - nz) / q["nz_over_vg_stderr"]
 z_b0 = (q["beta0"] - b0) / q["beta0_stderr"]
 print(f"fit: N z̄/V_g {q['nz_over_vg']:.1f} ± {q['nz_over_vg_stderr']:.1f} (truth {nz:.1f}, z "
@@ -106,7 +117,7 @@ for m in ("kde", "logistic"):
 e = r["ensemble"]
 assert abs(e["nz_over_vg"] - e["fitted_nz_over_vg"]) <= 0.5 / e["grain_area"] + 1e-9
 for name, p in r["points"].items():
-    assert p["n"] <= 150 and abs(p["phi_mean_model"] - 0.82) < 0.02, (name, p)
+    assert p["n"] <= 150 and p["beta"] == p["beta_rel"] + e["beta0"], (name, p)
 print("null:", {m: (s["rejected"], s["calibrated_p_value"]) for m, s in r["summary"].items()})
 PY
 [ "$(grep -c '^| kde | ' "$TMP/null.md")" = 2 ] && [ "$(grep -c '^| logistic | ' "$TMP/null.md")" = 2 ] \
