@@ -697,6 +697,15 @@ def first_comparison(doc):
 NULL_MIN_BETA_REL = 300.0  # |β_rel| below this: a ratio to the truth says nothing
 
 
+def one_curve(doc):
+    """The one-curve quadron fit of an analysis document (all series together)."""
+    q = (doc or {}).get("ideal_quadron") or {}
+    if q.get("nz_over_vg") is None:
+        return {"nz_over_vg": None}
+    return {"nz_over_vg": q["nz_over_vg"], "nz_over_vg_stderr": q["nz_over_vg_stderr"],
+            "beta0": q["beta0"], "chi2_per_dof": q["chi2"] / q["dof"] if q.get("dof") else None}
+
+
 def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progress=None):
     """Finding 7's test on series drawn from one ideal-quadron ensemble (`edwards sample`:
     N z̄ = the one-curve logistic fit's N z̄/V_g times V_g, to the nearest cell): the study's
@@ -724,8 +733,9 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
     truth = {p.name: {"beta_rel": fitted[names[p.name]]["beta_rel"],
                       "beta": fitted[names[p.name]]["beta_rel"] + fit["beta0"],
                       "n": fitted[names[p.name]]["n"]} for p in analysed}
-    observed = {m: first_comparison(analyze_set(edwards, analysed, reference, m, names, labels))
-                for m in METHODS}
+    observed_docs = {m: analyze_set(edwards, analysed, reference, m, names, labels)
+                     for m in METHODS}
+    observed = {m: first_comparison(d) for m, d in observed_docs.items()}
     # The same test of the study's series with each analysed point as the reference: a
     # verdict that holds for one reference and not for another is the estimator's.
     by_reference = {m: [] for m in METHODS}
@@ -759,7 +769,7 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             c = first_comparison(doc)
             est = {s["name"]: s.get("beta_rel") for s in doc["series"]}
             one_set[m] = {"p_value": c.get("p_value"), "z_nz_over_vg": c.get("z_nz_over_vg"),
-                          "joint": c.get("joint"),
+                          "joint": c.get("joint"), **one_curve(doc),
                           "beta_rel": {p.name: est.get(names[p.name]) for p in analysed}}
         sets.append(one_set)
         if progress:
@@ -777,7 +787,24 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
                   if p.protocol == proto and abs(truth[p.name]["beta_rel"]) > NULL_MIN_BETA_REL
                   and s["beta_rel"].get(p.name) is not None]
             ratios[proto] = {"median": statistics.median(rs) if rs else None, "values": len(rs)}
+        fits = [s for s in ok if s.get("nz_over_vg") is not None]
+        nzs = [s["nz_over_vg"] for s in fits]
+        stated = [s["nz_over_vg_stderr"] for s in fits]
+        truth_nz = cells / grain_area
+        study = one_curve(observed_docs[m])
+        spread = statistics.stdev(nzs) if len(nzs) > 1 else None
         summary[m] = {
+            # The one-curve quadron fit of all series (finding 6b's N z̄/V_g) on the null sets:
+            # its bias against the ensemble's N z̄/V_g and its stated error against its spread.
+            "one_curve": {
+                "fits": len(fits), "truth_nz_over_vg": truth_nz,
+                "nz_over_vg_mean": statistics.fmean(nzs) if nzs else None,
+                "nz_over_vg_bias": statistics.fmean(nzs) - truth_nz if nzs else None,
+                "nz_over_vg_spread": spread,
+                "nz_over_vg_stated_stderr_mean": statistics.fmean(stated) if stated else None,
+                "chi2_per_dof_mean": statistics.fmean(s["chi2_per_dof"] for s in fits)
+                if fits else None,
+                "study": study},
             "sets": len(ok), "failed": len(sets) - len(ok), "rejected": k,
             "rejection_rate": k / len(ok) if ok else None, "rejection_rate_ci95": wilson(k, len(ok)),
             "observed_p_value": p_obs, "observed_z_nz_over_vg": observed[m].get("z_nz_over_vg"),
@@ -824,6 +851,24 @@ def null_markdown(res):
               f"{fail} | {rate} | {pm(v['calibrated_p_value'], None, 3)} | "
               f"{pm(v['observed_z_nz_over_vg'], None, 2)}; {pm(v['z_nz_over_vg_mean'], None, 2)}"
               f" ± {pm(v['z_nz_over_vg_sd'], None, 2)} | {ratios} |")
+    print()
+    print("The one-curve quadron fit of all series (finding 6b's N z̄/V_g) on the same null "
+          f"sets, whose N z̄/V_g is {e['nz_over_vg']:.1f} m⁻²:")
+    print()
+    print("| estimator | null: N z̄/V_g mean (bias) | null: spread; stated error, mean | "
+          "null: χ²/dof, mean | the study: N z̄/V_g ± stated; χ²/dof |")
+    print("|---|---|---|---|---|")
+    for m, v in s.items():
+        o = v["one_curve"]
+        st = o["study"]
+        bias = "–" if o["nz_over_vg_bias"] is None else f"{o['nz_over_vg_bias']:+.1f}"
+        study = "–" if st.get("nz_over_vg") is None else (
+            f"{st['nz_over_vg']:.1f} ± {st['nz_over_vg_stderr']:.1f}; "
+            f"{pm(st.get('chi2_per_dof'), None, 2)}")
+        print(f"| {m} | {pm(o['nz_over_vg_mean'], None, 1)} ({bias}) | "
+              f"{pm(o['nz_over_vg_spread'], None, 1)}; "
+              f"{pm(o['nz_over_vg_stated_stderr_mean'], None, 1)} | "
+              f"{pm(o['chi2_per_dof_mean'], None, 2)} | {study} |")
     print()
     print("The study's series with each analysed point as the reference (the report uses "
           f"{res['reference']}, the middle in φ̄):")

@@ -107,6 +107,12 @@ for m in ("kde", "logistic"):
     assert abs(s["observed_p_value"] - obs) < 1e-12, (m, s["observed_p_value"], obs)
     for proto, v in s["beta_rel_over_truth"].items():
         assert v["median"] is None or 0.3 < v["median"] < 3, (m, proto, v)
+    o = s["one_curve"]
+    assert o["fits"] == s["sets"] and o["truth_nz_over_vg"] == r["ensemble"]["nz_over_vg"], o
+    assert o["nz_over_vg_bias"] == o["nz_over_vg_mean"] - o["truth_nz_over_vg"], o
+    assert o["nz_over_vg_spread"] > 0 and o["nz_over_vg_stated_stderr_mean"] > 0, o
+    q = f["findings"]["6b"]["quadron"][m]  # the study's one-curve fit is finding 6b's
+    assert abs(o["study"]["nz_over_vg"] - q["nz_over_vg"]) < 1e-9, (o, q)
     refs = s["by_reference"]
     assert sorted(x["reference"] for x in refs) == sorted(r["points"]), refs
     mine = next(x for x in refs if x["reference"] == r["reference"])
@@ -120,7 +126,7 @@ for name, p in r["points"].items():
     assert p["n"] <= 150 and p["beta"] == p["beta_rel"] + e["beta0"], (name, p)
 print("null:", {m: (s["rejected"], s["calibrated_p_value"]) for m, s in r["summary"].items()})
 PY
-[ "$(grep -c '^| kde | ' "$TMP/null.md")" = 2 ] && [ "$(grep -c '^| logistic | ' "$TMP/null.md")" = 2 ] \
+[ "$(grep -c '^| kde | ' "$TMP/null.md")" = 3 ] && [ "$(grep -c '^| logistic | ' "$TMP/null.md")" = 3 ] \
   || fail "the markdown has no row per estimator"
 
 # 4. Bad input names the field.
