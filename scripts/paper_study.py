@@ -40,8 +40,6 @@ import subprocess
 import sys
 import tempfile
 
-import markdown_block
-
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
@@ -1583,6 +1581,7 @@ def main():
                             "(docs/reproduction.md), the rest of FILE unchanged")
     args = parser.parse_args()
     if args.into:
+        import markdown_block  # beside this script (run as a script, its folder is on the path)
         args.markdown = True
         name = f"paper_study.py {args.command}"
         why = markdown_block.check(args.into, name)

@@ -24,8 +24,6 @@ import os
 import subprocess
 import sys
 
-import markdown_block
-
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 STUDY = os.path.join(ROOT, "data", "timestep-study")
@@ -158,6 +156,7 @@ def main():
                         "(docs/convergence.md), the rest of FILE unchanged")
     a = p.parse_args()
     if a.into:
+        import markdown_block  # beside this script (run as a script, its folder is on the path)
         why = markdown_block.check(a.into, "timestep_study.py report")
         if why:
             p.error(why)
