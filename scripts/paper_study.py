@@ -719,7 +719,12 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
     reference = middle(analysed, rows)
     names = series_names(analysed)
     labels = {p.name: p.protocol for p in analysed}
-    one = analyze_set(edwards, analysed, reference, "logistic", names)  # one curve for all
+    # The study's analysis itself; its one-curve fit (`ideal_quadron`, all series, the labels
+    # aside) is the logistic's truth for the null.
+    observed_docs = {m: analyze_set(edwards, analysed, reference, m, names, labels)
+                     for m in METHODS}
+    observed = {m: first_comparison(d) for m, d in observed_docs.items()}
+    one = observed_docs["logistic"]
     fit = one.get("ideal_quadron")
     if not fit or fit.get("nz_over_vg") is None:
         raise RuntimeError(f"null: no one-curve fit: {one.get('ideal_quadron_error')}")
@@ -731,9 +736,6 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
     truth = {p.name: {"beta_rel": fitted[names[p.name]]["beta_rel"],
                       "beta": fitted[names[p.name]]["beta_rel"] + fit["beta0"],
                       "n": fitted[names[p.name]]["n"]} for p in analysed}
-    observed_docs = {m: analyze_set(edwards, analysed, reference, m, names, labels)
-                     for m in METHODS}
-    observed = {m: first_comparison(d) for m, d in observed_docs.items()}
     # The same test of the study's series with each analysed point as the reference: a
     # verdict that holds for one reference and not for another is the estimator's.
     by_reference = {m: [] for m in METHODS}
@@ -1592,12 +1594,10 @@ def main():
 
 
 def run_command(args, parser):
-    if args.command == "findings" and args.min_taps < 50:
+    if args.command in ("findings", "null") and args.min_taps < 50:
         parser.error("--min-taps: edwards analyze needs at least 50 taps")
     if args.command == "null" and args.replicates < 1:
         parser.error("--replicates: at least 1")
-    if args.command == "null" and args.min_taps < 50:
-        parser.error("--min-taps: edwards analyze needs at least 50 taps")
     points = load_points(args.dir, args.edwards)
     if args.command == "null":
         return run_null(args, points)
