@@ -10,6 +10,8 @@ foreach(src ${EDWARDS_BENCH_SOURCES})
 endforeach()
 # tap_phases also times the stored results (a run file).
 target_link_libraries(tap_phases PRIVATE edwards_storage)
+# The analysis's own accuracy (docs/analysis.md).
+target_link_libraries(quadron_residual_covariance PRIVATE edwards_analysis)
 
 # The service under the load of a group (issue 13): the clients of the integration test
 # (tests/integration/load_driver.cpp) against a fresh edwardsd, and the soak with kill -9.

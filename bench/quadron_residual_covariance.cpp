@@ -1,0 +1,190 @@
+// Is the bootstrap covariance of the ideal-quadron fit's residuals right? Series drawn from one
+// quadron ensemble at the paper study's 19 points (their β, lengths and reference as in
+// docs/figures/paper-study/protocol-null.json, data 1e5b717), the joint logistic β_rel with
+// bootstrap replicates as `edwards analyze` draws them, and the residuals
+// r_i = 1/φ̄_i - model(β_rel,i + β0) at the TRUE N z̄/V_g and β0: their covariance over many
+// sets against the mean bootstrap covariance of one set. The GLS fit is right only if the two
+// agree (χ² at the truth ≈ points). Then the two-protocol fit's Δ(N z̄/V_g): spread against
+// stated error. docs/analysis.md, "The quadron fit's residual covariance".
+//
+//   quadron_residual_covariance [SETS=40] [MODE=block|iid|model]
+//   block: the moving-block bootstrap of analyze; iid: blocks of one tap; model: each series
+//   redrawn from the joint logistic fit's reweighting of the pooled taps (one density of states
+//   in the bootstrap world too).
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engine/analysis/block_bootstrap.h"
+#include "engine/analysis/ideal_quadron.h"
+#include "engine/analysis/multinomial_logistic.h"
+#include "engine/analysis/quadron_ensemble.h"
+
+using namespace edwards::analysis;
+
+namespace {
+constexpr int kReplicates = 200;
+constexpr double kGrainArea = 0.13163294541848522;
+constexpr std::size_t kCells = 75;
+constexpr std::size_t kReference = 10;  // negative-g-480-a26
+constexpr std::size_t kNegative = 12;   // the first 12 points are negative g
+const std::vector<double> kBeta = {14229.2, 12113.7, 10822.0, 9628.0,  8865.6, 8781.9, 7927.6,
+                                   7810.9,  8264.8,  8193.4,  8150.77, 8475.1, 3535.8, 3341.4,
+                                   3939.2,  4132.6,  7029.1,  7014.9,  6783.5};
+const std::vector<std::size_t> kTaps = {400, 400, 400, 150, 150, 150, 140, 380, 150, 150,
+                                        400, 400, 400, 310, 150, 150, 400, 150, 400};
+
+Eigen::MatrixXd covariance_of_rows(const Eigen::MatrixXd& m) {
+  const Eigen::MatrixXd c = m.rowwise() - m.colwise().mean();
+  return c.transpose() * c / static_cast<double>(m.rows() - 1);
+}
+
+double inverse_phi_mean(std::span<const double> v) {
+  double sum = 0.0;
+  for (const double x : v) sum += kGrainArea / x;
+  return static_cast<double>(v.size()) / sum;
+}
+
+// Each series redrawn (with replacement) from the pooled taps weighted by P(series | V) of the
+// joint fit: the fit's own estimate of that series' distribution.
+void model_replicates(const std::vector<std::vector<double>>& v,
+                      const std::vector<std::span<const double>>& samples,
+                      std::vector<Replicates>& reps, std::uint64_t seed) {
+  const auto q = multinomial_q_lines(samples, kReference);
+  std::vector<double> pool;
+  for (const auto& x : v) pool.insert(pool.end(), x.begin(), x.end());
+  std::mt19937_64 rng(seed);
+  const std::size_t n = v.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<double> cdf(pool.size());
+    double acc = 0.0;
+    for (std::size_t j = 0; j < pool.size(); ++j) {
+      double den = 0.0, num = 0.0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const double eta = k == kReference
+                               ? 0.0
+                               : q->intercept[k] +
+                                     std::log(static_cast<double>(v[k].size()) /
+                                              static_cast<double>(v[kReference].size())) +
+                                     q->slope[k] * pool[j];
+        den += std::exp(eta);
+        if (k == i) num = std::exp(eta);
+      }
+      acc += num / den;
+      cdf[j] = acc;
+    }
+    std::uniform_real_distribution<double> u(0.0, acc);
+    for (auto& rep : reps[i]) {
+      for (auto& x : rep) x = pool[std::lower_bound(cdf.begin(), cdf.end(), u(rng)) - cdf.begin()];
+    }
+  }
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int sets = argc > 1 ? std::atoi(argv[1]) : 40;
+  const std::string mode = argc > 2 ? argv[2] : "block";
+  const PackingLimits limits;
+  const auto ensemble =
+      QuadronEnsemble::from_packing_limits(kCells, kGrainArea, limits.phi_rlp, limits.phi_rcp);
+  const double a = static_cast<double>(kCells) / kGrainArea;
+  const double beta0 = kBeta[kReference];
+  const auto n = static_cast<Eigen::Index>(kBeta.size());
+  Eigen::MatrixXd residuals(sets, n);
+  Eigen::MatrixXd boot = Eigen::MatrixXd::Zero(n, n);
+  double chi2_truth = 0.0;
+  std::vector<double> da, da_stated, chi2_per_dof;
+  for (int s = 0; s < sets; ++s) {
+    std::vector<std::vector<double>> v(kBeta.size());
+    std::vector<Replicates> reps(kBeta.size());
+    std::vector<std::span<const double>> samples;
+    std::vector<const Replicates*> rp;
+    for (std::size_t i = 0; i < kBeta.size(); ++i) {
+      for (const double p : ensemble.sample_phi(kBeta[i], kTaps[i], 1000003ULL * s + i + 17)) {
+        v[i].push_back(kGrainArea / p);
+      }
+      const std::size_t block = mode == "iid" ? 1 : bootstrap_block_length(v[i].size(), 0.5);
+      reps[i] = draw_replicates(v[i], block, kReplicates, 99991ULL * s + 7 * i + 3);
+    }
+    for (std::size_t i = 0; i < kBeta.size(); ++i) {
+      samples.emplace_back(v[i]);
+      rp.push_back(&reps[i]);
+    }
+    if (mode == "model") model_replicates(v, samples, reps, 777ULL * s + 5);
+    const auto fit = multinomial_overlap(samples, kReference, rp);
+    if (!fit) continue;
+    std::vector<QuadronPoint> points(kBeta.size());
+    Eigen::MatrixXd rb(kReplicates, n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      QuadronPoint& q = points[k];
+      q.beta_rel = -(*fit)[k].slope;
+      q.inverse_phi = inverse_phi_mean(v[k]);
+      q.beta_rel_stderr = k == kReference ? 0.0 : (*fit)[k].slope_stderr;
+      residuals(s, i) = q.inverse_phi - quadron_inverse_phi(q.beta_rel + beta0, a, limits);
+      for (int b = 0; b < kReplicates; ++b) {
+        const double x = k == kReference ? 0.0 : -(*fit)[k].slope_replicates[b];
+        const double y = inverse_phi_mean(reps[k][b]);
+        q.beta_rel_replicates.push_back(x);
+        q.inverse_phi_replicates.push_back(y);
+        rb(b, i) = y - quadron_inverse_phi(x + beta0, a, limits);
+      }
+    }
+    const Eigen::MatrixXd c = covariance_of_rows(rb);
+    boot += c;
+    const Eigen::VectorXd r = residuals.row(s).transpose();
+    chi2_truth += r.dot(c.llt().solve(r));
+    std::vector<std::size_t> group(kBeta.size());
+    for (std::size_t i = 0; i < group.size(); ++i) group[i] = i < kNegative ? 0 : 1;
+    std::string error;
+    const auto g = fit_ideal_quadron_groups(points, group, {a, a}, {beta0, beta0}, limits, &error);
+    if (g) {
+      da.push_back(g->nz_over_vg[0] - g->nz_over_vg[1]);
+      da_stated.push_back(
+          std::sqrt(g->covariance[0] + g->covariance[2 * 4 + 2] - 2.0 * g->covariance[2]));
+      chi2_per_dof.push_back(g->chi2 / g->dof);
+    }
+  }
+  boot /= sets;
+  const Eigen::MatrixXd empirical = covariance_of_rows(residuals);
+  const Eigen::MatrixXd l_inv = boot.llt().matrixL().solve(Eigen::MatrixXd::Identity(n, n));
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> whitened(l_inv * empirical *
+                                                                l_inv.transpose());
+  const auto mean_sd = [](const std::vector<double>& x, double* sd) {
+    double m = 0.0, m2 = 0.0;
+    for (const double e : x) m += e;
+    m /= static_cast<double>(x.size());
+    for (const double e : x) m2 += (e - m) * (e - m);
+    *sd = std::sqrt(m2 / static_cast<double>(x.size() - 1));
+    return m;
+  };
+  std::printf("%d sets, bootstrap %s, %d replicates, %lld points\n", sets, mode.c_str(),
+              kReplicates, static_cast<long long>(n));
+  std::printf(
+      "chi2 of the residuals at the truth, bootstrap covariance: mean %.2f "
+      "(right covariance: %.1f)\n",
+      chi2_truth / sets,
+      static_cast<double>(n) * (kReplicates - 1) / (kReplicates - static_cast<double>(n) - 2.0));
+  std::printf("sd of r_i, over the sets / bootstrap:");
+  for (Eigen::Index i = 0; i < n; ++i)
+    std::printf(" %.2f", std::sqrt(empirical(i, i) / boot(i, i)));
+  std::printf(
+      "\neigenvalues of the empirical covariance whitened by the bootstrap's "
+      "(1 where they agree):");
+  for (Eigen::Index i = 0; i < n; ++i) std::printf(" %.2f", whitened.eigenvalues()(i));
+  double sd = 0.0, stated_sd = 0.0, chi_sd = 0.0;
+  const double m = mean_sd(da, &sd);
+  const double stated = mean_sd(da_stated, &stated_sd);
+  const double chi = mean_sd(chi2_per_dof, &chi_sd);
+  std::printf(
+      "\ntwo-protocol GLS fit: chi2/dof mean %.2f; d(N z/V_g) mean %.2f, spread %.2f, "
+      "stated error mean %.2f (spread/stated %.2f)\n",
+      chi, m, sd, stated, sd / stated);
+  return 0;
+}
