@@ -45,6 +45,12 @@ Eigen::MatrixXd covariance_of_rows(const Eigen::MatrixXd& m) {
   return c.transpose() * c / static_cast<double>(m.rows() - 1);
 }
 
+double mean_of(std::span<const double> v) {
+  double sum = 0.0;
+  for (const double x : v) sum += x;
+  return sum / static_cast<double>(v.size());
+}
+
 double inverse_phi_mean(std::span<const double> v) {
   double sum = 0.0;
   for (const double x : v) sum += kGrainArea / x;
@@ -98,7 +104,8 @@ int main(int argc, char** argv) {
   const auto n = static_cast<Eigen::Index>(kBeta.size());
   Eigen::MatrixXd residuals(sets, n);
   Eigen::MatrixXd boot = Eigen::MatrixXd::Zero(n, n);
-  double chi2_truth = 0.0;
+  double chi2_truth = 0.0, chi2_stacked = 0.0, chi2_mean_volume = 0.0, chi2_beta_rel_boot = 0.0,
+         chi2_beta_rel_fisher = 0.0;
   std::vector<double> da, da_stated, chi2_per_dof;
   for (int s = 0; s < sets; ++s) {
     std::vector<std::vector<double>> v(kBeta.size());
@@ -118,7 +125,37 @@ int main(int argc, char** argv) {
     }
     if (mode == "model") model_replicates(v, samples, reps, 777ULL * s + 5);
     const auto fit = multinomial_overlap(samples, kReference, rp);
-    if (!fit) continue;
+    const auto fisher = multinomial_q_lines(samples, kReference);
+    if (!fit || !fisher) continue;
+    {
+      // The points' (⟨V⟩/V_g, β_rel) against their true values, with the bootstrap covariance
+      // of both; β_rel alone also with the inverse Fisher information (right for these
+      // independent taps).
+      const Eigen::Index m = n - 1;
+      Eigen::VectorXd z(n + m);
+      Eigen::MatrixXd zr(kReplicates, n + m), fisher_c(m, m);
+      Eigen::Index col = n;
+      for (std::size_t k = 0; k < kBeta.size(); ++k) {
+        const auto i = static_cast<Eigen::Index>(k);
+        z(i) = mean_of(v[k]) / kGrainArea - ensemble.mean_volume(kBeta[k]) / kGrainArea;
+        for (int b = 0; b < kReplicates; ++b) zr(b, i) = mean_of(reps[k][b]) / kGrainArea;
+        if (k == kReference) continue;
+        z(col) = -(*fit)[k].slope - (kBeta[k] - kBeta[kReference]);
+        for (int b = 0; b < kReplicates; ++b) zr(b, col) = -(*fit)[k].slope_replicates[b];
+        Eigen::Index row = 0;
+        for (std::size_t l = 0; l < kBeta.size(); ++l) {
+          if (l == kReference) continue;
+          fisher_c(col - n, row++) = fisher->slope_covariance[k * kBeta.size() + l];
+        }
+        ++col;
+      }
+      const Eigen::MatrixXd cz = covariance_of_rows(zr);
+      const Eigen::VectorXd x = z.tail(m), y = z.head(n);
+      chi2_stacked += z.dot(cz.llt().solve(z));
+      chi2_mean_volume += y.dot(cz.topLeftCorner(n, n).llt().solve(y));
+      chi2_beta_rel_boot += x.dot(cz.bottomRightCorner(m, m).llt().solve(x));
+      chi2_beta_rel_fisher += x.dot(fisher_c.llt().solve(x));
+    }
     std::vector<QuadronPoint> points(kBeta.size());
     Eigen::MatrixXd rb(kReplicates, n);
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -186,5 +223,16 @@ int main(int argc, char** argv) {
       "\ntwo-protocol GLS fit: chi2/dof mean %.2f; d(N z/V_g) mean %.2f, spread %.2f, "
       "stated error mean %.2f (spread/stated %.2f)\n",
       chi, m, sd, stated, sd / stated);
+  // Hotelling: with C from R replicates, E[χ²] = p (R - 1)/(R - p - 2) for p components.
+  const auto right = [](Eigen::Index p) {
+    return static_cast<double>(p) * (kReplicates - 1) /
+           (kReplicates - static_cast<double>(p) - 2.0);
+  };
+  std::printf(
+      "the same at the truth, before the residual is formed: (<V>/V_g, beta_rel) %.2f "
+      "(right: %.1f); <V>/V_g alone %.2f (%.1f); beta_rel alone %.2f, with the inverse "
+      "Fisher information instead %.2f (%.1f)\n",
+      chi2_stacked / sets, right(2 * n - 1), chi2_mean_volume / sets, right(n),
+      chi2_beta_rel_boot / sets, chi2_beta_rel_fisher / sets, right(n - 1));
   return 0;
 }

@@ -137,6 +137,13 @@ std::optional<MultinomialFit> multinomial_q_lines(
     fit.slope_stderr[k] = std::sqrt(cov(b, b)) / sd;
     fit.intercept_stderr[k] = std::sqrt(cov(a, a) - 2.0 * c * cov(a, b) + c * c * cov(b, b));
   }
+  fit.slope_covariance.assign(k_count * k_count, 0.0);
+  for (std::size_t k = 0; k < k_count; ++k) {
+    for (std::size_t l = 0; l < k_count; ++l) {
+      if (k == reference || l == reference) continue;
+      fit.slope_covariance[k * k_count + l] = cov(2 * column[k] + 1, 2 * column[l] + 1) / (sd * sd);
+    }
+  }
   return fit;
 }
 

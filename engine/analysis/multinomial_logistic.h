@@ -22,6 +22,9 @@ struct MultinomialFit {
   std::vector<double> intercept;         ///< of Q_k(V), corrected for ln(n_k/n_r)
   std::vector<double> slope_stderr;      ///< inverse Fisher information (independent taps)
   std::vector<double> intercept_stderr;  ///< inverse Fisher information (independent taps)
+  /// cov(slope_k, slope_l), K × K row-major, inverse Fisher information (independent taps);
+  /// the reference's row and column are 0.
+  std::vector<double> slope_covariance;
 };
 
 /// Maximum likelihood by Newton's method (Eigen, step halving when the likelihood does not

@@ -98,6 +98,34 @@ TEST(AnalysisMultinomial, RecoversKnownAnswersAndIsInvariantUnderTheReference) {
   }
 }
 
+// The slopes' full covariance: its diagonal is slope_stderr², the reference's row is 0, and it
+// transforms as the slopes do under a change of reference (slope'_k = slope_k - slope_r', so
+// var'_k = C_kk + C_r'r' - 2 C_kr' exactly: the inverse Fisher information is reparametrised
+// linearly), which the fit with the other reference computes independently.
+TEST(AnalysisMultinomial, SlopeCovarianceTransformsWithTheReference) {
+  const std::vector<double> betas{3500, 5000, 6500, 8000};
+  std::vector<std::vector<double>> v;
+  for (std::size_t k = 0; k < betas.size(); ++k) v.push_back(volumes(betas[k], 800, 40 + k));
+  const std::vector<std::span<const double>> samples(v.begin(), v.end());
+  const auto fit = multinomial_q_lines(samples, 1);
+  const auto other = multinomial_q_lines(samples, 2);
+  ASSERT_TRUE(fit && other);
+  const std::size_t n = betas.size();
+  ASSERT_EQ(fit->slope_covariance.size(), n * n);
+  const auto c = [&](std::size_t k, std::size_t l) { return fit->slope_covariance[k * n + l]; };
+  for (std::size_t k = 0; k < n; ++k) {
+    EXPECT_EQ(c(1, k), 0.0);
+    EXPECT_EQ(c(k, 1), 0.0);
+    EXPECT_NEAR(c(k, k), fit->slope_stderr[k] * fit->slope_stderr[k], 1e-9 * c(k, k) + 1e-30);
+    for (std::size_t l = 0; l < n; ++l) EXPECT_NEAR(c(k, l), c(l, k), 1e-12 * c(k, k)) << k << l;
+  }
+  for (const std::size_t k : {0, 1, 3}) {
+    const double var = c(k, k) + c(2, 2) - 2.0 * c(k, 2);
+    EXPECT_NEAR(other->slope_stderr[k] * other->slope_stderr[k], var, 1e-6 * var) << k;
+  }
+  EXPECT_GT(c(0, 3), 0.0);  // two series against one reference share its sample
+}
+
 // End to end: the joint estimates agree with the pairwise ones well within the pairwise
 // errors (same data, so the difference is much smaller than either error), their bootstrap
 // errors are not larger, and both recover the known β_rel within 3 errors.
