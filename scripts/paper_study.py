@@ -72,11 +72,16 @@ class Point:
         self.width = self.scene.get("box", {}).get("width")
 
     def wall_per_tap(self):
-        """Wall seconds per tap over the job's recorded runs (preparations included)."""
-        runs = [r for r in self.job.get("runs", []) if r.get("stopped_ms")]  # ended runs only
-        taps = sum(r["last_tap"] - r["first_tap"] + 1 for r in runs)
-        ms = sum(r["stopped_ms"] - r["started_ms"] for r in runs)
-        return ms / 1000.0 / taps if taps else None
+        return wall_per_tap(self.job)
+
+
+def wall_per_tap(job):
+    """Wall seconds per tap over a job.json's recorded runs (ended runs only, preparations
+    included; docs/campaign.md); None without one."""
+    runs = [r for r in job.get("runs", []) if r.get("stopped_ms")]
+    taps = sum(r["last_tap"] - r["first_tap"] + 1 for r in runs)
+    ms = sum(r["stopped_ms"] - r["started_ms"] for r in runs)
+    return ms / 1000.0 / taps if taps else None
 
 
 def analyze(edwards, point, discard, extra=()):

@@ -11,7 +11,9 @@ discarded, points with fewer than 60 taps left out) and prints, per intensity an
 and σ_φ with 95 % intervals and their differences to the reference setting (gear6 at 5e-6 s,
 or gear6 at 1e-5 s while that is missing, or the first available) in units of the combined
 standard error, β_rel between the protocol's two intensities, the fraction of taps not at
-rest, the mean relaxation time and the steps per tap, and `edwards compare`'s p-values of each
+rest, the mean relaxation time, the steps per tap and the wall seconds per tap over the runs
+job.json recorded (none for the earliest, which predate the record), and `edwards compare`'s
+p-values of each
 setting against the reference (Welch's t for the mean, F for the variance, Kolmogorov–Smirnov
 for the shape; docs/analysis.md, "Comparing two series").
 """
@@ -72,6 +74,7 @@ def se(ci):
 
 
 def report(edwards, markdown):
+    from paper_study import wall_per_tap  # beside this script: the one rule over job.json runs
     available = {f for f in os.listdir(POINTS) if os.path.exists(taps_path(f))}
     out = []
     for protocol, intensities in PROTOCOLS.items():
@@ -106,7 +109,9 @@ def report(edwards, markdown):
                     "p_values": None if n == ref else compare(edwards, n, ref),
                     "not_at_rest": sum(t["at_rest"] == "0" for t in taps) / len(taps),
                     "relaxation": sum(float(t["relaxation_time"]) for t in taps) / len(taps),
-                    "steps_per_tap": per_tap})
+                    "steps_per_tap": per_tap,
+                    "wall_per_tap": wall_per_tap(json.load(open(os.path.join(POINTS, n,
+                                                                             "job.json"))))})
         # beta_rel of the stronger intensity against the weaker, per setting.
         low, high = intensities
         for i, dt in SETTINGS:
@@ -126,8 +131,8 @@ def report(edwards, markdown):
     if markdown:
         print("| protocol | intensity | setting | taps | φ̄ (95 % CI) | Δφ̄/SE | σ_φ (95 % CI) | "
               "Δσ/SE | p mean / var / shape | β_rel high vs low (1/m²) | not at rest | relaxation (s) | "
-              "steps/tap |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+              "steps/tap | wall s/tap |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in out:
             b = r.get("beta_rel")
             bt = "" if not b else (f"{b[0]:.0f} ± {b[1]:.0f}" if b[0] is not None else "n/a")
@@ -138,7 +143,8 @@ def report(edwards, markdown):
                   f"{r['d_mean']:+.2f} | {r['phi_std']:.5f} [{r['phi_std_ci95'][0]:.5f}, "
                   f"{r['phi_std_ci95'][1]:.5f}] | {r['d_std']:+.2f} | {pv} | {bt} | "
                   f"{100 * r['not_at_rest']:.1f} % | {r['relaxation']:.3f} | "
-                  f"{r['steps_per_tap']:.0f} |")
+                  f"{r['steps_per_tap']:.0f} | "
+                  f"{'–' if r['wall_per_tap'] is None else format(r['wall_per_tap'], '.1f')} |")
     else:
         json.dump(out, sys.stdout, indent=1)
         print()

@@ -8,7 +8,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/lib/preamble.bash"
 TS="$SRC/scripts/timestep_study.py"
 python3 "$TS" report --edwards "$BIN/edwards" > "$TMP/r.json" || fail "report"
-python3 - "$TMP/r.json" <<'PY' || fail "report: $(head -c 600 "$TMP/r.json")"
+python3 - "$TMP/r.json" "$SRC" <<'PY' || fail "report: $(head -c 600 "$TMP/r.json")"
 import json, math, sys
 rows = json.load(open(sys.argv[1]))
 intensities = {r["intensity"] for r in rows}
@@ -23,6 +23,16 @@ for r in rows:
     if not r["reference"]:
         assert math.isfinite(r["d_mean"]) and math.isfinite(r["d_std"]), r
         assert all(0 <= p <= 1 for p in r["p_values"]), r
+# wall s/tap: the ended runs job.json recorded, taps over milliseconds, written out again here
+import os
+for r in rows:
+    job = json.load(open(os.path.join(sys.argv[2], "data", "timestep-study", "points",
+                                      f"{r['intensity']}-{r['setting']}", "job.json")))
+    ended = [u for u in job.get("runs", []) if u.get("stopped_ms")]
+    taps = sum(u["last_tap"] - u["first_tap"] + 1 for u in ended)
+    want = sum(u["stopped_ms"] - u["started_ms"] for u in ended) / 1000 / taps if taps else None
+    assert r["wall_per_tap"] == want or abs(r["wall_per_tap"] - want) < 1e-9 * want, (r, want)
+    assert want is None or want > 0, r
 high = [r for r in rows if r["intensity"] in ("negative-g-a20", "rotating-g-f1p5")]
 assert any(r.get("beta_rel") and r["beta_rel"][0] is not None for r in high), high
 PY
