@@ -209,8 +209,9 @@ int main(int argc, char** argv) {
       chi2_truth / sets,
       static_cast<double>(n) * (kReplicates - 1) / (kReplicates - static_cast<double>(n) - 2.0));
   std::printf("sd of r_i, over the sets / bootstrap:");
-  for (Eigen::Index i = 0; i < n; ++i)
+  for (Eigen::Index i = 0; i < n; ++i) {
     std::printf(" %.2f", std::sqrt(empirical(i, i) / boot(i, i)));
+  }
   std::printf(
       "\neigenvalues of the empirical covariance whitened by the bootstrap's "
       "(1 where they agree):");
