@@ -67,22 +67,26 @@ void model_replicates(const std::vector<std::vector<double>>& v,
   for (const auto& x : v) pool.insert(pool.end(), x.begin(), x.end());
   std::mt19937_64 rng(seed);
   const std::size_t n = v.size();
+  // P(series k | V_j) for every pooled tap j, row j: softmax of the fit's η_k(V_j).
+  std::vector<double> posterior(pool.size() * n);
+  for (std::size_t j = 0; j < pool.size(); ++j) {
+    double den = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double eta = k == kReference ? 0.0
+                                         : q->intercept[k] +
+                                               std::log(static_cast<double>(v[k].size()) /
+                                                        static_cast<double>(v[kReference].size())) +
+                                               q->slope[k] * pool[j];
+      posterior[j * n + k] = std::exp(eta);
+      den += posterior[j * n + k];
+    }
+    for (std::size_t k = 0; k < n; ++k) posterior[j * n + k] /= den;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     std::vector<double> cdf(pool.size());
     double acc = 0.0;
     for (std::size_t j = 0; j < pool.size(); ++j) {
-      double den = 0.0, num = 0.0;
-      for (std::size_t k = 0; k < n; ++k) {
-        const double eta = k == kReference
-                               ? 0.0
-                               : q->intercept[k] +
-                                     std::log(static_cast<double>(v[k].size()) /
-                                              static_cast<double>(v[kReference].size())) +
-                                     q->slope[k] * pool[j];
-        den += std::exp(eta);
-        if (k == i) num = std::exp(eta);
-      }
-      acc += num / den;
+      acc += posterior[j * n + i];
       cdf[j] = acc;
     }
     std::uniform_real_distribution<double> u(0.0, acc);

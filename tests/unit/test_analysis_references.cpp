@@ -40,6 +40,13 @@ SeriesInput series(const std::string& name, std::vector<double> phi) {
   return in;
 }
 
+// Volume samples at β = 3500, 5000, 6500, 8000 m⁻², n taps each, seeds seed, seed + 1, ….
+std::vector<std::vector<double>> volume_ladder(std::size_t n, std::uint64_t seed) {
+  std::vector<std::vector<double>> v;
+  for (const double beta : {3500.0, 5000.0, 6500.0, 8000.0}) v.push_back(volumes(beta, n, seed++));
+  return v;
+}
+
 std::vector<SeriesInput> ladder() {
   std::vector<SeriesInput> in;
   std::uint64_t seed = 71;
@@ -83,8 +90,7 @@ TEST(AnalysisMultinomial, TwoSeriesIsThePairwiseLogisticRegression) {
 // every slope by one constant, exactly (the softmax is invariant under it).
 TEST(AnalysisMultinomial, RecoversKnownAnswersAndIsInvariantUnderTheReference) {
   const std::vector<double> betas{3500, 5000, 6500, 8000};
-  std::vector<std::vector<double>> v;
-  for (std::size_t k = 0; k < betas.size(); ++k) v.push_back(volumes(betas[k], 2000, 20 + k));
+  const auto v = volume_ladder(2000, 20);
   const std::vector<std::span<const double>> samples(v.begin(), v.end());
   const auto fit = multinomial_q_lines(samples, 1);
   const auto other = multinomial_q_lines(samples, 2);
@@ -103,14 +109,12 @@ TEST(AnalysisMultinomial, RecoversKnownAnswersAndIsInvariantUnderTheReference) {
 // var'_k = C_kk + C_r'r' - 2 C_kr' exactly: the inverse Fisher information is reparametrised
 // linearly), which the fit with the other reference computes independently.
 TEST(AnalysisMultinomial, SlopeCovarianceTransformsWithTheReference) {
-  const std::vector<double> betas{3500, 5000, 6500, 8000};
-  std::vector<std::vector<double>> v;
-  for (std::size_t k = 0; k < betas.size(); ++k) v.push_back(volumes(betas[k], 800, 40 + k));
+  const auto v = volume_ladder(800, 40);
   const std::vector<std::span<const double>> samples(v.begin(), v.end());
   const auto fit = multinomial_q_lines(samples, 1);
   const auto other = multinomial_q_lines(samples, 2);
   ASSERT_TRUE(fit && other);
-  const std::size_t n = betas.size();
+  const std::size_t n = v.size();
   ASSERT_EQ(fit->slope_covariance.size(), n * n);
   const auto c = [&](std::size_t k, std::size_t l) { return fit->slope_covariance[k * n + l]; };
   for (std::size_t k = 0; k < n; ++k) {
