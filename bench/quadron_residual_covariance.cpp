@@ -7,10 +7,17 @@
 // agree (χ² at the truth ≈ points). Then the two-protocol fit's Δ(N z̄/V_g): spread against
 // stated error. docs/analysis.md, "The quadron fit's residual covariance".
 //
-//   quadron_residual_covariance [SETS=40] [MODE=block|iid|model]
-//   block: the moving-block bootstrap of analyze; iid: blocks of one tap; model: each series
-//   redrawn from the joint logistic fit's reweighting of the pooled taps (one density of states
-//   in the bootstrap world too).
+// Also the two-protocol fit's Δ(N z̄/V_g) error from refitting every replicate (the bootstrap
+// of the estimator), for the GLS fit and for the diagonal (effective-variance) one.
+//
+//   quadron_residual_covariance [SETS=40] [MODE]
+//   MODE block: the moving-block bootstrap of analyze; iid: blocks of one tap; model: each
+//   series redrawn from the joint logistic fit's reweighting of the pooled taps (one density of
+//   states in the bootstrap world too); parametric: each series drawn anew from the quadron
+//   ensemble at its fitted β_rel + β0 (a continuous density of states, the model's);
+//   parametric-truth: the same at the true β (new sets of the data's own world: the right
+//   covariance); parametric-scattered: at the true β plus independent normal scatter of each
+//   point's Fisher error (the fit's scatter, but not the data's own).
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -110,7 +117,8 @@ int main(int argc, char** argv) {
   Eigen::MatrixXd boot = Eigen::MatrixXd::Zero(n, n);
   double chi2_truth = 0.0, chi2_stacked = 0.0, chi2_mean_volume = 0.0, chi2_beta_rel_boot = 0.0,
          chi2_beta_rel_fisher = 0.0;
-  std::vector<double> da, da_stated, chi2_per_dof;
+  std::vector<double> da, da_stated, chi2_per_dof, diag_da, diag_da_boot, diag_da_fit, diag_chi2,
+      gls_da_boot;
   for (int s = 0; s < sets; ++s) {
     std::vector<std::vector<double>> v(kBeta.size());
     std::vector<Replicates> reps(kBeta.size());
@@ -128,6 +136,22 @@ int main(int argc, char** argv) {
       rp.push_back(&reps[i]);
     }
     if (mode == "model") model_replicates(v, samples, reps, 777ULL * s + 5);
+    if (mode.starts_with("parametric")) {
+      const auto start = multinomial_q_lines(samples, kReference);
+      if (!start) continue;
+      for (std::size_t i = 0; i < kBeta.size(); ++i) {
+        std::mt19937_64 scatter_rng(31337ULL * s + i);
+        std::normal_distribution<double> scatter(0.0, start->slope_stderr[i]);
+        const double beta = mode == "parametric-truth"       ? kBeta[i]
+                            : mode == "parametric-scattered" ? kBeta[i] + scatter(scatter_rng)
+                                                             : -start->slope[i] + beta0;
+        for (int b = 0; b < kReplicates; ++b) {
+          auto& rep = reps[i][static_cast<std::size_t>(b)];
+          const auto phi = ensemble.sample_phi(beta, kTaps[i], 424242ULL * s + 1009ULL * b + i);
+          for (std::size_t t = 0; t < rep.size(); ++t) rep[t] = kGrainArea / phi[t];
+        }
+      }
+    }
     const auto fit = multinomial_overlap(samples, kReference, rp);
     const auto fisher = multinomial_q_lines(samples, kReference);
     if (!fit || !fisher) continue;
@@ -185,7 +209,50 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < group.size(); ++i) group[i] = i < kNegative ? 0 : 1;
     std::string error;
     const auto g = fit_ideal_quadron_groups(points, group, {a, a}, {beta0, beta0}, limits, &error);
+    {
+      // The diagonal (effective-variance) two-protocol fit, its Δ(N z̄/V_g) error from refitting
+      // every bootstrap replicate with the data's weights (the bootstrap of the estimator).
+      std::vector<QuadronPoint> diag = points;
+      for (auto& q : diag) {
+        q.inverse_phi_stderr = replicate_std(q.inverse_phi_replicates);
+        q.beta_rel_replicates.clear();
+        q.inverse_phi_replicates.clear();
+      }
+      std::string e;
+      const auto d = fit_ideal_quadron_groups(diag, group, {a, a}, {beta0, beta0}, limits, &e);
+      if (d) {
+        std::vector<double> reps_da;
+        for (int b = 0; b < kReplicates; ++b) {
+          std::vector<QuadronPoint> rq = diag;
+          for (std::size_t k = 0; k < rq.size(); ++k) {
+            rq[k].beta_rel = points[k].beta_rel_replicates[static_cast<std::size_t>(b)];
+            rq[k].inverse_phi = points[k].inverse_phi_replicates[static_cast<std::size_t>(b)];
+          }
+          const auto rf = fit_ideal_quadron_groups(rq, group, d->nz_over_vg, d->beta0, limits, &e);
+          if (rf) reps_da.push_back(rf->nz_over_vg[0] - rf->nz_over_vg[1]);
+        }
+        diag_da.push_back(d->nz_over_vg[0] - d->nz_over_vg[1]);
+        diag_da_boot.push_back(replicate_std(reps_da));
+        diag_da_fit.push_back(
+            std::sqrt(d->covariance[0] + d->covariance[2 * 4 + 2] - 2.0 * d->covariance[2]));
+        diag_chi2.push_back(d->chi2 / d->dof);
+      }
+    }
     if (g) {
+      // The GLS estimator refitted on every replicate (the same replicate arrays, so the same
+      // covariance C): its bootstrap error.
+      std::vector<double> reps_da;
+      for (int b = 0; b < kReplicates; ++b) {
+        std::vector<QuadronPoint> rq = points;
+        for (std::size_t k = 0; k < rq.size(); ++k) {
+          rq[k].beta_rel = points[k].beta_rel_replicates[static_cast<std::size_t>(b)];
+          rq[k].inverse_phi = points[k].inverse_phi_replicates[static_cast<std::size_t>(b)];
+        }
+        std::string e;
+        const auto rf = fit_ideal_quadron_groups(rq, group, g->nz_over_vg, g->beta0, limits, &e);
+        if (rf) reps_da.push_back(rf->nz_over_vg[0] - rf->nz_over_vg[1]);
+      }
+      gls_da_boot.push_back(replicate_std(reps_da));
       da.push_back(g->nz_over_vg[0] - g->nz_over_vg[1]);
       da_stated.push_back(
           std::sqrt(g->covariance[0] + g->covariance[2 * 4 + 2] - 2.0 * g->covariance[2]));
@@ -228,6 +295,26 @@ int main(int argc, char** argv) {
       "\ntwo-protocol GLS fit: chi2/dof mean %.2f; d(N z/V_g) mean %.2f, spread %.2f, "
       "stated error mean %.2f (spread/stated %.2f)\n",
       chi, m, sd, stated, sd / stated);
+  {
+    double s0 = 0.0;
+    const double gb = mean_sd(gls_da_boot, &s0);
+    std::printf(
+        "two-protocol GLS fit, its bootstrap (refits of the replicates): %.2f "
+        "(spread/bootstrap %.2f)\n",
+        gb, sd / gb);
+  }
+  {
+    double s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0;
+    const double dm = mean_sd(diag_da, &s1);
+    const double boot_err = mean_sd(diag_da_boot, &s2);
+    const double fit_err = mean_sd(diag_da_fit, &s3);
+    const double dchi = mean_sd(diag_chi2, &s4);
+    std::printf(
+        "two-protocol diagonal fit (%zu sets): chi2/dof mean %.2f; d(N z/V_g) mean %.2f, spread "
+        "%.2f; its bootstrap (refits of the replicates) %.2f (spread/bootstrap %.2f), the fit's "
+        "own error %.2f (spread/fit %.2f)\n",
+        diag_da.size(), dchi, dm, s1, boot_err, s1 / boot_err, fit_err, s1 / fit_err);
+  }
   // Hotelling: with C from R replicates, E[χ²] = p (R - 1)/(R - p - 2) for p components.
   const auto right = [](Eigen::Index p) {
     return static_cast<double>(p) * (kReplicates - 1) /
