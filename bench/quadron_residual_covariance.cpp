@@ -209,9 +209,25 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < group.size(); ++i) group[i] = i < kNegative ? 0 : 1;
     std::string error;
     const auto g = fit_ideal_quadron_groups(points, group, {a, a}, {beta0, beta0}, limits, &error);
+    // The bootstrap of an estimator: the two-protocol fit of `base` (its weights, its replicate
+    // arrays) refitted with every replicate's values; the spread of its Δ(N z̄/V_g).
+    const auto refit_spread = [&](const std::vector<QuadronPoint>& base,
+                                  const GroupedQuadronFit& f) {
+      std::vector<double> reps_da;
+      for (int b = 0; b < kReplicates; ++b) {
+        std::vector<QuadronPoint> rq = base;
+        for (std::size_t k = 0; k < rq.size(); ++k) {
+          rq[k].beta_rel = points[k].beta_rel_replicates[static_cast<std::size_t>(b)];
+          rq[k].inverse_phi = points[k].inverse_phi_replicates[static_cast<std::size_t>(b)];
+        }
+        std::string e;
+        const auto rf = fit_ideal_quadron_groups(rq, group, f.nz_over_vg, f.beta0, limits, &e);
+        if (rf) reps_da.push_back(rf->nz_over_vg[0] - rf->nz_over_vg[1]);
+      }
+      return replicate_std(reps_da);
+    };
     {
-      // The diagonal (effective-variance) two-protocol fit, its Δ(N z̄/V_g) error from refitting
-      // every bootstrap replicate with the data's weights (the bootstrap of the estimator).
+      // The diagonal (effective-variance) two-protocol fit: without replicates in its points.
       std::vector<QuadronPoint> diag = points;
       for (auto& q : diag) {
         q.inverse_phi_stderr = replicate_std(q.inverse_phi_replicates);
@@ -221,38 +237,16 @@ int main(int argc, char** argv) {
       std::string e;
       const auto d = fit_ideal_quadron_groups(diag, group, {a, a}, {beta0, beta0}, limits, &e);
       if (d) {
-        std::vector<double> reps_da;
-        for (int b = 0; b < kReplicates; ++b) {
-          std::vector<QuadronPoint> rq = diag;
-          for (std::size_t k = 0; k < rq.size(); ++k) {
-            rq[k].beta_rel = points[k].beta_rel_replicates[static_cast<std::size_t>(b)];
-            rq[k].inverse_phi = points[k].inverse_phi_replicates[static_cast<std::size_t>(b)];
-          }
-          const auto rf = fit_ideal_quadron_groups(rq, group, d->nz_over_vg, d->beta0, limits, &e);
-          if (rf) reps_da.push_back(rf->nz_over_vg[0] - rf->nz_over_vg[1]);
-        }
         diag_da.push_back(d->nz_over_vg[0] - d->nz_over_vg[1]);
-        diag_da_boot.push_back(replicate_std(reps_da));
+        diag_da_boot.push_back(refit_spread(diag, *d));
         diag_da_fit.push_back(
             std::sqrt(d->covariance[0] + d->covariance[2 * 4 + 2] - 2.0 * d->covariance[2]));
         diag_chi2.push_back(d->chi2 / d->dof);
       }
     }
     if (g) {
-      // The GLS estimator refitted on every replicate (the same replicate arrays, so the same
-      // covariance C): its bootstrap error.
-      std::vector<double> reps_da;
-      for (int b = 0; b < kReplicates; ++b) {
-        std::vector<QuadronPoint> rq = points;
-        for (std::size_t k = 0; k < rq.size(); ++k) {
-          rq[k].beta_rel = points[k].beta_rel_replicates[static_cast<std::size_t>(b)];
-          rq[k].inverse_phi = points[k].inverse_phi_replicates[static_cast<std::size_t>(b)];
-        }
-        std::string e;
-        const auto rf = fit_ideal_quadron_groups(rq, group, g->nz_over_vg, g->beta0, limits, &e);
-        if (rf) reps_da.push_back(rf->nz_over_vg[0] - rf->nz_over_vg[1]);
-      }
-      gls_da_boot.push_back(replicate_std(reps_da));
+      // The GLS fit refitted keeps the replicate arrays, so the same covariance C.
+      gls_da_boot.push_back(refit_spread(points, *g));
       da.push_back(g->nz_over_vg[0] - g->nz_over_vg[1]);
       da_stated.push_back(
           std::sqrt(g->covariance[0] + g->covariance[2 * 4 + 2] - 2.0 * g->covariance[2]));
