@@ -1224,8 +1224,9 @@ def finding_segregation(edwards, points, rows, tmp):
             + (f"; the prepared pile{'s' if len(prepared) > 1 else ''}: χ² {prep['chi2']:.1f} "
                f"for {prep['dof']} dof, p = {prep['p_value']:.2g}" if prep else
                "; no prepared pile recorded"))
+    low, high = (f(q["taps_done"] for q in tested) for f in (min, max))
     text = (f"last configuration of {len(tested)} points (after "
-            f"{min(q['taps_done'] for q in tested)}–{max(q['taps_done'] for q in tested)} taps), "
+            f"{low if low == high else f'{low}–{high}'} taps), "
             f"{tested[0]['bins']} height bins of the interior (pile's small share "
             f"{tested[0]['small_share']:.3f}); " + "; ".join(parts) +
             (f"; segregated (pooled p < {level:.3g}): {', '.join(segregated)}" if segregated
