@@ -136,15 +136,15 @@ int main(int argc, char** argv) {
       rp.push_back(&reps[i]);
     }
     if (mode == "model") model_replicates(v, samples, reps, 777ULL * s + 5);
+    const auto fisher = multinomial_q_lines(samples, kReference);
+    if (!fisher) continue;
     if (mode.starts_with("parametric")) {
-      const auto start = multinomial_q_lines(samples, kReference);
-      if (!start) continue;
       for (std::size_t i = 0; i < kBeta.size(); ++i) {
         std::mt19937_64 scatter_rng(31337ULL * s + i);
-        std::normal_distribution<double> scatter(0.0, start->slope_stderr[i]);
+        std::normal_distribution<double> scatter(0.0, fisher->slope_stderr[i]);
         const double beta = mode == "parametric-truth"       ? kBeta[i]
                             : mode == "parametric-scattered" ? kBeta[i] + scatter(scatter_rng)
-                                                             : -start->slope[i] + beta0;
+                                                             : -fisher->slope[i] + beta0;
         for (int b = 0; b < kReplicates; ++b) {
           auto& rep = reps[i][static_cast<std::size_t>(b)];
           const auto phi = ensemble.sample_phi(beta, kTaps[i], 424242ULL * s + 1009ULL * b + i);
@@ -153,8 +153,7 @@ int main(int argc, char** argv) {
       }
     }
     const auto fit = multinomial_overlap(samples, kReference, rp);
-    const auto fisher = multinomial_q_lines(samples, kReference);
-    if (!fit || !fisher) continue;
+    if (!fit) continue;
     {
       // The points' (⟨V⟩/V_g, β_rel) against their true values, with the bootstrap covariance
       // of both; β_rel alone also with the inverse Fisher information (right for these

@@ -13,8 +13,8 @@ or gear6 at 1e-5 s while that is missing, or the first available) in units of th
 standard error, β_rel between the protocol's two intensities, the fraction of taps not at
 rest, the mean relaxation time, the steps per tap and the wall seconds per tap over the runs
 job.json recorded (none for the earliest, which predate the record), and `edwards compare`'s
-p-values of each setting against the reference (Welch's t for the mean, F for the variance, Kolmogorov–Smirnov
-for the shape; docs/analysis.md, "Comparing two series").
+p-values of each setting against the reference (Welch's t for the mean, F for the variance,
+Kolmogorov–Smirnov for the shape; docs/analysis.md, "Comparing two series").
 """
 import argparse
 import csv

@@ -40,10 +40,13 @@ SeriesInput series(const std::string& name, std::vector<double> phi) {
   return in;
 }
 
-// Volume samples at β = 3500, 5000, 6500, 8000 m⁻², n taps each, seeds seed, seed + 1, ….
+// The β (m⁻²) of volume_ladder's samples.
+const std::vector<double> kLadderBetas{3500, 5000, 6500, 8000};
+
+// Volume samples at kLadderBetas, n taps each, seeds seed, seed + 1, ….
 std::vector<std::vector<double>> volume_ladder(std::size_t n, std::uint64_t seed) {
   std::vector<std::vector<double>> v;
-  for (const double beta : {3500.0, 5000.0, 6500.0, 8000.0}) v.push_back(volumes(beta, n, seed++));
+  for (const double beta : kLadderBetas) v.push_back(volumes(beta, n, seed++));
   return v;
 }
 
@@ -89,7 +92,7 @@ TEST(AnalysisMultinomial, TwoSeriesIsThePairwiseLogisticRegression) {
 // values (independent taps, so Fisher is right here); choosing another reference shifts
 // every slope by one constant, exactly (the softmax is invariant under it).
 TEST(AnalysisMultinomial, RecoversKnownAnswersAndIsInvariantUnderTheReference) {
-  const std::vector<double> betas{3500, 5000, 6500, 8000};
+  const std::vector<double>& betas = kLadderBetas;
   const auto v = volume_ladder(2000, 20);
   const std::vector<std::span<const double>> samples(v.begin(), v.end());
   const auto fit = multinomial_q_lines(samples, 1);
