@@ -41,6 +41,8 @@ e() { "$bin/edwards" "$@"; }
 # Git of this test only: no global or system configuration, and never the source repository.
 export GIT_CONFIG_GLOBAL="$work/gitconfig" GIT_CONFIG_NOSYSTEM=1 GIT_CEILING_DIRECTORIES="$work"
 export EDWARDS_BIN="$bin"
+# Point a's taps (below), for the Python checks too.
+export A_TAPS=600
 
 expect_error() {  # EXIT_CODE PATTERN COMMAND...: fails with that code and a line naming PATTERN
   local code=$1 pattern=$2 rc=0
@@ -57,12 +59,12 @@ job_field() {  # FILE KEY, or POINT KEY REV (in repo/): a field of a job.json (i
 
 # Point a: 24 grains in a 0.1 m box, 0.5 s taps; checkpoints only after the preparation, at
 # stops and at the end, so that a kill leaves committed taps after the committed checkpoint.
-# Point b: point 1 of a two-point sweep, checkpoints every 4 taps, priority 1. 600 and 120 taps
-# (the campaign sets them; a has the more: 2 s of step 2 leave it several seconds of taps, so
-# that it still runs when step 3's signal comes, ~1 s after its start); ref-*.json are the same
-# scenes written here, for the reference runs.
+# Point b: point 1 of a two-point sweep, checkpoints every 4 taps, priority 1. A_TAPS (600) and
+# 120 taps (the campaign sets them; a has the more: 2 s of step 2 leave it several seconds of
+# taps, so that it still runs when step 3's signal comes, ~1 s after its start); ref-*.json are
+# the same scenes written here, for the reference runs.
 python3 - "$src/scenes/small/negative-g.json" <<'PY'
-import json, sys
+import json, os, sys
 s = json.load(open(sys.argv[1]))
 s["name"] = "a"
 s["grains"] = [{"count": 12, "sides": 10, "circumradius": 0.009},
@@ -73,7 +75,7 @@ s["protocol"].update({"taps": 30, "period": 0.5, "pulse_accel": 15, "settle": "f
                       "preparation_time": 1.0})
 s["checkpoint_every"] = 1000
 json.dump(s, open("a.json", "w"), indent=1)
-s["protocol"]["taps"] = 600
+s["protocol"]["taps"] = int(os.environ["A_TAPS"])
 json.dump(s, open("ref-a.json", "w"))
 s["protocol"]["taps"] = 120
 s["name"] = "sweep-base"
@@ -93,9 +95,9 @@ mkdir -p repo/camp
 git -C repo init -q
 git -C repo config user.name "campaign test"
 git -C repo config user.email "test@example.invalid"
-cat > repo/camp/campaign.json <<'EOF'
+cat > repo/camp/campaign.json << EOF
 {"name": "test", "workers": 2,
- "points": [{"scene": "../../a.json", "taps": 600},
+ "points": [{"scene": "../../a.json", "taps": $A_TAPS},
             {"sweep": "../../sweep.json", "index": 1, "name": "b", "taps": 120, "priority": 1}]}
 EOF
 echo mine > repo/other.txt
@@ -187,7 +189,7 @@ campaign run camp --for 2s --stop-margin 0s --export-every 1s --commit-every 1s 
 grep -q 'stopping: the deadline' camp/.work/campaign.log || fail "no deadline stop in the log"
 grep -q 'imported as jobs/' camp/.work/campaign.log || fail "the clone imported nothing"
 grep -q 'job 1: resumed from tap' camp/.work/edwardsd.log || fail "a did not resume"
-[ "$(job_field camp/points/a/job.json taps_done)" -lt 600 ] || fail "a ended before the deadline"
+[ "$(job_field camp/points/a/job.json taps_done)" -lt "$A_TAPS" ] || fail "a ended before the deadline"
 check_stop deadline
 
 # 3. SIGTERM to the campaign: the same clean stop. Meanwhile a second run is refused (lock)
@@ -198,12 +200,12 @@ for _ in $(seq 1 200); do
   sleep 0.1
 done
 grep -q 'running (pid' status.txt || fail "status does not see the run: $(cat status.txt)"
-grep -Eq '^a +[0-9]+/600 +[A-Z]+ +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
+grep -Eq "^a +[0-9]+/$A_TAPS +[A-Z]+ +[0-9-]+ " status.txt || fail "status: $(cat status.txt)"
 grep -Eq '^b +[0-9]+/120 +[A-Z]+ +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
 # Without --bin status uses the binaries the run pinned (camp/.work/bin), not the environment's.
 EDWARDS_BIN=/nonexistent campaign status camp > status2.txt 2>&1 ||
   fail "status without a build: $(cat status2.txt)"
-grep -Eq '^a +[0-9]+/600 ' status2.txt || fail "status with the pinned copy: $(cat status2.txt)"
+grep -Eq "^a +[0-9]+/$A_TAPS " status2.txt || fail "status with the pinned copy: $(cat status2.txt)"
 expect_error 2 'a campaign runs there already' campaign run camp --for 5m
 kill -TERM $campaign_pid
 rc=0
@@ -211,14 +213,14 @@ wait $campaign_pid || rc=$?
 campaign_pid=""
 [ $rc -eq 0 ] || fail "campaign after SIGTERM exited $rc"
 grep -q 'stopping: received SIGTERM' camp/.work/campaign.log ||
-  fail "no SIGTERM stop in the log (a at $(job_field camp/points/a/job.json taps_done) of 600)"
+  fail "no SIGTERM stop in the log (a at $(job_field camp/points/a/job.json taps_done) of $A_TAPS)"
 check_stop SIGTERM
 
 # 4. To the end.
 campaign run camp --for 5m --export-every 1s || fail "resumed campaign exited $?"
 grep -q 'stopping: every point has ended' camp/.work/campaign.log || fail "did not end"
-# Each export that grew a series says so (a went from under 600 to 600 in the clone's runs).
-grep -Eq 'exported: (.*, )?a [0-9]+→600(,|$)' camp/.work/campaign.log || fail "no export line of a's end"
+# Each export that grew a series says so (a went from under A_TAPS to A_TAPS in the clone's runs).
+grep -Eq "exported: (.*, )?a [0-9]+→$A_TAPS(,|\$)" camp/.work/campaign.log || fail "no export line of a's end"
 grep -Eq 'warning|error' camp/.work/campaign.log && fail "warnings in the resumed runs"
 cd "$work"
 for p in a b; do
@@ -242,7 +244,7 @@ done
 
 # Export -> import -> export gives the same folder; importing again adds nothing.
 e import --db rt.sqlite clone/camp/points/a > import.txt || fail "import"
-grep -q 'imported as jobs/1 SUCCEEDED, 600 taps' import.txt || fail "import: $(cat import.txt)"
+grep -q "imported as jobs/1 SUCCEEDED, $A_TAPS taps" import.txt || fail "import: $(cat import.txt)"
 e import --db rt.sqlite clone/camp/points/a > import.txt || fail "import again"
 grep -q 'already imported as jobs/1' import.txt || fail "import again: $(cat import.txt)"
 [ "$(sqlite3 rt.sqlite 'select count(*) from jobs')" = 1 ] || fail "import is not idempotent"
@@ -255,9 +257,10 @@ diff -r clone/camp/points/a rt-a > /dev/null ||
 e snapshot clone/camp/points/a --segregation a-seg.json > /dev/null || fail "snapshot of folder a"
 e snapshot ref-a.sqlite --segregation ref-a-seg.json > /dev/null || fail "snapshot of ref-a"
 python3 - a-seg.json ref-a-seg.json <<'PY' || fail "segregation of folder a: $(cat a-seg.json)"
-import json, sys
+import json, os, sys
 a, ref = (json.load(open(f)) for f in sys.argv[1:])
-assert a["taps_done"] == ref["taps_done"] == 600, (a["taps_done"], ref["taps_done"])
+end = int(os.environ["A_TAPS"])
+assert a["taps_done"] == ref["taps_done"] == end, (a["taps_done"], ref["taps_done"])
 assert a == ref, (a, ref)
 assert a["small_below"][-1] == 12 and a["large_below"][-1] == 12, a
 assert a["at_tap_boundary"] is True, a  # a finished point's checkpoint is its last tap's
@@ -269,16 +272,17 @@ PY
 e snapshot clone/camp/points/a/scene.json --prepared --segregation a-prep.json > /dev/null ||
   fail "snapshot --prepared of a"
 python3 - clone/camp/segregation/a.csv a-prep.json a-seg.json <<'PY' ||
-import csv, json, sys
+import csv, json, os, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
+end = int(os.environ["A_TAPS"])
 prep, last = (json.load(open(f)) for f in sys.argv[2:])
 by = {}
 for r in rows:
     by.setdefault(int(r["taps_done"]), []).append(r)
 taps = [int(r["taps_done"]) for r in rows]
 assert taps == sorted(taps), taps
-assert 0 in by and 600 in by, sorted(by)  # and whatever the exports between them caught
-for t, doc in ((0, prep), (600, last)):
+assert 0 in by and end in by, sorted(by)  # and whatever the exports between them caught
+for t, doc in ((0, prep), (end, last)):
     got = by[t]
     assert [float(r["height"]) for r in got] == doc["heights"], t
     assert [int(r["small_below"]) for r in got] == doc["small_below"], t
@@ -307,7 +311,7 @@ sed -i '7s/^6,0\./6,x0./' bad/taps.csv
 expect_error 2 'bad/taps.csv: line 7, column phi: not a number' e import --db new.sqlite bad
 [ ! -e new.sqlite ] || fail "a refused import created the database"
 [ "$(sqlite3 rt.sqlite 'select count(*) from jobs')" = 1 ] || fail "a refused import added a job"
-# 5. More taps: campaign.json raises b from 120 to 150 and a from 600 to 604. The finished jobs
+# 5. More taps: campaign.json raises b from 120 to 150 and a by 4 taps. The finished jobs
 # are extended (their scene's protocol.taps, nothing else), highest priority first (b, though a
 # comes first in the file: a worker takes an extended job at once), go on from their last tap,
 # and b's folder equals a 150-tap `edwards run` byte for byte.
@@ -317,16 +321,17 @@ s = json.load(open(sys.argv[1])); s["protocol"]["taps"] = 150; json.dump(s, sys.
 PY
 e run ref-b150.json --csv ref-b150.csv > ref-b150.log 2>&1 || fail "reference b150: $(cat ref-b150.log)"
 python3 - clone/camp/campaign.json <<'PY'
-import json, sys
-c = json.load(open(sys.argv[1])); c["points"][1]["taps"] = 150; c["points"][0]["taps"] = 604
+import json, os, sys
+c = json.load(open(sys.argv[1])); c["points"][1]["taps"] = 150
+c["points"][0]["taps"] = int(os.environ["A_TAPS"]) + 4
 json.dump(c, open(sys.argv[1], "w"))
 PY
 (cd clone && campaign run camp --for 5m --export-every 1s) || fail "extended campaign exited $?"
 order=$(grep -o '^[0-9: -]* [ab]: extended from [0-9]* to [0-9]* taps' clone/camp/.work/campaign.log |
   sed 's/^[0-9: -]* //' | tr '\n' ';')
-[ "$order" = "b: extended from 120 to 150 taps;a: extended from 600 to 604 taps;" ] ||
+[ "$order" = "b: extended from 120 to 150 taps;a: extended from $A_TAPS to $((A_TAPS + 4)) taps;" ] ||
   fail "extensions (b, the higher priority, first): '$order' $(tail -5 clone/camp/.work/campaign.log)"
-[ "$(job_field clone/camp/points/a/job.json taps_done)" = 604 ] || fail "extended a: taps_done"
+[ "$(job_field clone/camp/points/a/job.json taps_done)" = $((A_TAPS + 4)) ] || fail "extended a: taps_done"
 grep -q 'another scene' clone/camp/.work/campaign.log && fail "more taps were taken for another scene"
 f=clone/camp/points/b
 [ "$(job_field "$f/job.json" state)" = SUCCEEDED ] || fail "extended b did not succeed"
