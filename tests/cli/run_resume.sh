@@ -10,7 +10,7 @@ trap 'rm -rf "$work"' EXIT
 cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-# 60 grains, short taps: about a second of wall time per tap.
+# 60 grains, short taps: about 0.1 s of wall time per tap.
 python3 - "$src/scenes/small/negative-g.json" > scene.json <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -48,8 +48,12 @@ cmp ref.csv killed.csv || fail "kill -9 + resume changed the tap series"
   "$(sqlite3 ref.sqlite 'select group_concat(phi) from taps')" ] || fail "run files differ"
 [ "$(sqlite3 killed.sqlite 'select status from run')" = finished ] || fail "status not finished"
 
-# SIGTERM: stops with a checkpoint (exit 130), resumes to the same series.
-"$bin/edwards" run scene.json --out term.sqlite --csv term.csv > term.log 2>&1 &
+# SIGTERM: stops with a checkpoint (exit 130), resumes to the same series. 40 taps, so that the
+# run cannot end before the signal (8 taps of this scene last well under a second now).
+python3 -c "import json; s=json.load(open('scene.json')); s['protocol']['taps']=40; json.dump(s,open('term-scene.json','w'))"
+"$bin/edwards" run term-scene.json --csv term-ref.csv > term-ref.log 2>&1 ||
+  fail "40-tap reference: $(cat term-ref.log)"
+"$bin/edwards" run term-scene.json --out term.sqlite --csv term.csv > term.log 2>&1 &
 pid=$!
 wait_for_taps term.csv 2
 sleep 0.3
@@ -59,7 +63,7 @@ wait $pid || rc=$?
 [ $rc -eq 130 ] || fail "SIGTERM exit code $rc: $(cat term.log)"
 grep -q "checkpoint saved" term.log || fail "no checkpoint message: $(cat term.log)"
 "$bin/edwards" run --resume term.sqlite --csv term.csv > term2.log 2>&1 || fail "resume: $(cat term2.log)"
-cmp ref.csv term.csv || fail "SIGTERM + resume changed the tap series"
+cmp term-ref.csv term.csv || fail "SIGTERM + resume changed the tap series"
 
 # Bad input names the field and loses nothing stored before.
 python3 -c "import json; s=json.load(open('scene.json')); s['time_step']=-1e-5; json.dump(s,open('bad.json','w'))"
