@@ -66,6 +66,9 @@ int serve(const Options& o, const sigset_t& signals) {
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort(o.grpc_address, grpc::InsecureServerCredentials(), &port);
+  // Without SO_REUSEPORT (gRPC's default on Linux) a second edwardsd on a port in use fails to
+  // start instead of sharing the port, and so its clients, with this one.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   // Bounded request bodies: a scene and a little room for the other fields.
   builder.SetMaxReceiveMessageSize(static_cast<int>(limits.max_scene_bytes) + (64 << 10));
   builder.RegisterService(&jobs);

@@ -1,12 +1,14 @@
 // The HTTP JSON gateway of the real edwardsd (server/README.md).
 #include <gtest/gtest.h>
 #include <httplib.h>
+#include <sys/wait.h>
 
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <utility>
 
 #include "engine/version.h"
 #include "server_process.h"
@@ -335,6 +337,52 @@ TEST_F(HttpTest, BootstrapHasAnUpperBound) {
   expect_error(
       c.Get(("/v1/analysis?jobs=" + id + "&reference=" + id + "&bootstrap=2000000").c_str()), 400,
       "INVALID_ARGUMENT", "bootstrap");
+}
+
+// A second edwardsd on a port in use must fail, not share it: with SO_REUSEPORT (the default of
+// gRPC and of cpp-httplib) it started, and the kernel split the first server's clients between
+// two databases. `timeout` bounds the case where the second server does start.
+TEST_F(HttpTest, ASecondServerOnAPortInUseFailsToStartAndTheFirstServesOn) {
+  const auto first = start();
+  for (const auto& [grpc, http] : {std::pair{first->address(), std::string("127.0.0.1:0")},
+                                   std::pair{std::string("127.0.0.1:0"), first->http_address()}}) {
+    const std::string log = dir_.file("second.log");
+    const std::string command = "timeout 30 " EDWARDS_BIN_DIR "/edwardsd --db " +
+                                dir_.file("second.sqlite") + " --grpc " + grpc + " --http " + http +
+                                " 2> " + log;
+    const int status = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1) << "124: the second server started";
+    std::ifstream in(log);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string in_use = grpc == first->address() ? grpc : http;
+    EXPECT_NE(text.find("cannot listen on " + in_use), std::string::npos) << text;
+  }
+  auto c = client(*first);
+  const auto health = c.Get("/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  std::unique_ptr<v1::Jobs::Stub> jobs = v1::Jobs::NewStub(first->channel());
+  grpc::ClientContext context;
+  v1::ListJobsRequest request;
+  v1::ListJobsResponse response;
+  EXPECT_TRUE(jobs->ListJobs(&context, request, &response).ok());
+}
+
+// cpp-httplib's compiled backlog is 5; 64 clients connecting at once then lost SYNs and waited
+// out the 1 s retransmission. ss reports a listening socket's backlog in its Send-Q column.
+TEST_F(HttpTest, TheHttpListenerQueuesAsManyConnectionsAsTheSystemAllows) {
+  const auto server = start();
+  const std::string& a = server->http_address();
+  const std::string port = a.substr(a.rfind(':') + 1);
+  const std::string out = dir_.file("ss.txt");
+  ASSERT_EQ(std::system(("ss -Hltn 'sport = :" + port + "' > " + out).c_str()), 0);
+  std::ifstream in(out);
+  std::string state;
+  int recv_q = -1, send_q = -1;
+  in >> state >> recv_q >> send_q;
+  ASSERT_EQ(state, "LISTEN");
+  EXPECT_GE(send_q, 128);  // SOMAXCONN, capped by net.core.somaxconn (4096 here, 128 at least)
 }
 
 }  // namespace
