@@ -358,14 +358,22 @@ LoadReport run_load(const Endpoint& endpoint, const LoadOptions& o) {
   const int spacing =
       o.submit_every > 0 ? o.submit_every : std::max(1, o.requests / std::max(1, o.submits + 1));
 
-  auto record = [&](const std::string& kind, bool read, double ms, const Outcome& out,
+  auto record = [&](int client, const std::string& kind, bool read, double ms, const Outcome& out,
                     bool retried) {
     std::lock_guard lock(report_mutex);
     ++report.requests[kind];
     if (retried) ++report.retries;
     if (!out.ok) {
       ++report.errors;
-      if (report.error_samples.size() < 10) report.error_samples.push_back(kind + ": " + out.error);
+      ++report.errors_by_client[client];
+      if (report.error_samples.size() < 10) {
+        // Which client and when: one client's burst points at its connection, a spread at
+        // the server.
+        std::ostringstream sample;
+        sample << "client " << client << " at " << ms_since(start) / 1000.0 << " s, " << kind
+               << ": " << out.error;
+        report.error_samples.push_back(sample.str());
+      }
       return;
     }
     if (!retried) {
@@ -411,14 +419,14 @@ LoadReport run_load(const Endpoint& endpoint, const LoadOptions& o) {
             bool retried = false;
             const auto t0 = Clock::now();
             const Outcome first = attempt([&](bool) { return client.submit(s, kind); }, retried);
-            record(kind, false, ms_since(t0), first, retried);
+            record(i, kind, false, ms_since(t0), first, retried);
             if (!first.ok) continue;
             const Outcome again = attempt([&](bool) { return client.submit(s, kind); }, retried);
             Outcome same = again;
             if (again.ok && again.job_name != first.job_name) {
               same = failure(false, "resubmit made " + again.job_name + ", not " + first.job_name);
             }
-            record(kind, false, ms_since(t0), same, retried);
+            record(i, kind, false, ms_since(t0), same, retried);
             {
               std::lock_guard lock(report_mutex);
               report.submitted.push_back(first.job_name);
@@ -427,7 +435,7 @@ LoadReport run_load(const Endpoint& endpoint, const LoadOptions& o) {
               const auto t1 = Clock::now();
               const Outcome c =
                   attempt([&](bool r) { return client.cancel(first.job_name, r, kind); }, retried);
-              record(kind, false, ms_since(t1), c, retried);
+              record(i, kind, false, ms_since(t1), c, retried);
               std::lock_guard lock(report_mutex);
               report.cancelled.push_back(first.job_name);
             }
@@ -439,7 +447,7 @@ LoadReport run_load(const Endpoint& endpoint, const LoadOptions& o) {
         bool retried = false;
         const auto t0 = Clock::now();
         const Outcome out = attempt([&](bool) { return client.run(k, kind, read); }, retried);
-        record(kind, read, ms_since(t0), out, retried);
+        record(i, kind, read, ms_since(t0), out, retried);
       }
     });
   }

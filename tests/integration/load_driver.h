@@ -56,7 +56,8 @@ struct LoadOptions {
 struct LoadReport {
   std::map<std::string, int> requests;  // by kind: grpc.get_job, http.taps, ...
   int errors = 0;
-  std::vector<std::string> error_samples;  // the first few, with their status
+  std::vector<std::string> error_samples;  // the first few: client, time, status
+  std::map<int, int> errors_by_client;     // client index -> errors
   int retries = 0;                         // requests that failed once and were retried
   std::vector<double> read_ms;             // each read's latency (reads only)
   std::map<std::string, std::vector<double>> ms_by_kind;

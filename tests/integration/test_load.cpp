@@ -98,6 +98,10 @@ TEST(Load, SixtyFourClientsGetEveryAnswerFastAndNoTapIsLostOrDoubled) {
               << test_support::rss_mib(server.pid()) << " MiB after, peak "
               << test_support::rss_mib(server.pid(), "VmHWM:") << " MiB\n";
     for (const std::string& e : report.error_samples) std::cout << "  error: " << e << "\n";
+    for (const auto& [client, n] : report.errors_by_client) {
+      std::cout << "  client " << client << ": " << n << " errors\n";
+    }
+    if (report.errors > 0) std::cout << "server log:\n" << server.log() << "\n";
     EXPECT_EQ(report.errors, 0);
     EXPECT_GE(report.total(), o.requests);
     EXPECT_EQ(report.submitted.size(), static_cast<std::size_t>(o.submits));
