@@ -41,8 +41,9 @@ e() { "$bin/edwards" "$@"; }
 # Git of this test only: no global or system configuration, and never the source repository.
 export GIT_CONFIG_GLOBAL="$work/gitconfig" GIT_CONFIG_NOSYSTEM=1 GIT_CEILING_DIRECTORIES="$work"
 export EDWARDS_BIN="$bin"
-# Point a's taps (below), for the Python checks too.
-export A_TAPS=600
+# The points' taps (below), for the Python checks too; b's after step 5's extension.
+export A_TAPS=600 B_TAPS=360
+export B_MORE=$((B_TAPS + 30))
 
 expect_error() {  # EXIT_CODE PATTERN COMMAND...: fails with that code and a line naming PATTERN
   local code=$1 pattern=$2 rc=0
@@ -59,10 +60,11 @@ job_field() {  # FILE KEY, or POINT KEY REV (in repo/): a field of a job.json (i
 
 # Point a: 24 grains in a 0.1 m box, 0.5 s taps; checkpoints only after the preparation, at
 # stops and at the end, so that a kill leaves committed taps after the committed checkpoint.
-# Point b: point 1 of a two-point sweep, checkpoints every 4 taps, priority 1. A_TAPS (600) and
-# 120 taps (the campaign sets them; a has the more: 2 s of step 2 leave it several seconds of
-# taps, so that it still runs when step 3's signal comes, ~1 s after its start); ref-*.json are
-# the same scenes written here, for the reference runs.
+# Point b: point 1 of a two-point sweep, checkpoints every 4 taps, priority 1. A_TAPS and B_TAPS
+# taps (the campaign sets them; a has the more: 2 s of step 2 leave it several seconds of taps,
+# so that it still runs when step 3's signal comes, ~1 s after its start; b's ~10 s, so that
+# step 1's kill finds it running); ref-*.json are the same scenes written here, for the
+# reference runs.
 python3 - "$src/scenes/small/negative-g.json" <<'PY'
 import json, os, sys
 s = json.load(open(sys.argv[1]))
@@ -77,7 +79,7 @@ s["checkpoint_every"] = 1000
 json.dump(s, open("a.json", "w"), indent=1)
 s["protocol"]["taps"] = int(os.environ["A_TAPS"])
 json.dump(s, open("ref-a.json", "w"))
-s["protocol"]["taps"] = 120
+s["protocol"]["taps"] = int(os.environ["B_TAPS"])
 s["name"] = "sweep-base"
 s["seed"] = 5
 s["checkpoint_every"] = 4
@@ -98,7 +100,7 @@ git -C repo config user.email "test@example.invalid"
 cat > repo/camp/campaign.json << EOF
 {"name": "test", "workers": 2,
  "points": [{"scene": "../../a.json", "taps": $A_TAPS},
-            {"sweep": "../../sweep.json", "index": 1, "name": "b", "taps": 120, "priority": 1}]}
+            {"sweep": "../../sweep.json", "index": 1, "name": "b", "taps": $B_TAPS, "priority": 1}]}
 EOF
 echo mine > repo/other.txt
 git -C repo add other.txt  # staged by someone else: the campaign must not commit it
@@ -115,17 +117,26 @@ rm -rf badcamp bad.json
 # only after its preparation, so any commit with taps of a): edwardsd gets SIGTERM from the
 # kernel and checkpoints, but the last export and commit never happen.
 campaign_bg run camp --for 10m --export-every 1s --commit-every 1s
+# And b still running in that commit, so that both resume. The fields are read without Python:
+# its start costs up to a second on a loaded machine, and b's run lasts ~10 s.
+committed_int() {  # POINT KEY: an integer field of the point's job.json in HEAD, 0 without one
+  local v
+  v=$(git show "HEAD:camp/points/$1/job.json" 2> /dev/null | grep -o "\"$2\": [0-9]*" | grep -o '[0-9]*$')
+  echo "${v:-0}"
+}
 ahead=0
 until_time=$((SECONDS + 60))
 while [ $SECONDS -lt $until_time ]; do
-  if [ "$(job_field a taps_done HEAD 2> /dev/null || echo 0)" -gt \
-    "$(job_field a checkpoint_tap HEAD 2> /dev/null || echo 0)" ]; then
+  b_done=$(committed_int b taps_done)
+  if [ "$(committed_int a taps_done)" -gt "$(committed_int a checkpoint_tap)" ] &&
+    [ "$b_done" -gt 0 ] && [ "$b_done" -lt "$B_TAPS" ]; then
     ahead=1
     break
   fi
-  sleep 0.2
+  sleep 0.1
 done
-[ $ahead -eq 1 ] || fail "no commit with taps after the checkpoint: $(git log --oneline)"
+[ $ahead -eq 1 ] ||
+  fail "no commit with taps of a after its checkpoint and b running: b at $b_done; $(git log --oneline)"
 server_pid=$(python3 -c 'import json; print(json.load(open("camp/.work/server.json"))["pid"])')
 # Submitted highest priority first (a worker takes a job the moment it exists): b, then a.
 first=$(grep -m1 -o 'queued (scene [a-z-]*' camp/.work/edwardsd.log)
@@ -201,7 +212,7 @@ for _ in $(seq 1 200); do
 done
 grep -q 'running (pid' status.txt || fail "status does not see the run: $(cat status.txt)"
 grep -Eq "^a +[0-9]+/$A_TAPS +[A-Z]+ +[0-9-]+ " status.txt || fail "status: $(cat status.txt)"
-grep -Eq '^b +[0-9]+/120 +[A-Z]+ +[0-9-]+ ' status.txt || fail "status: $(cat status.txt)"
+grep -Eq "^b +[0-9]+/$B_TAPS +[A-Z]+ +[0-9-]+ " status.txt || fail "status: $(cat status.txt)"
 # Without --bin status uses the binaries the run pinned (camp/.work/bin), not the environment's.
 EDWARDS_BIN=/nonexistent campaign status camp > status2.txt 2>&1 ||
   fail "status without a build: $(cat status2.txt)"
@@ -311,33 +322,34 @@ sed -i '7s/^6,0\./6,x0./' bad/taps.csv
 expect_error 2 'bad/taps.csv: line 7, column phi: not a number' e import --db new.sqlite bad
 [ ! -e new.sqlite ] || fail "a refused import created the database"
 [ "$(sqlite3 rt.sqlite 'select count(*) from jobs')" = 1 ] || fail "a refused import added a job"
-# 5. More taps: campaign.json raises b from 120 to 150 and a by 4 taps. The finished jobs
+# 5. More taps: campaign.json raises b from B_TAPS to B_MORE and a by 4 taps. The finished jobs
 # are extended (their scene's protocol.taps, nothing else), highest priority first (b, though a
 # comes first in the file: a worker takes an extended job at once), go on from their last tap,
-# and b's folder equals a 150-tap `edwards run` byte for byte.
-python3 - ref-b.json > ref-b150.json <<'PY'
-import json, sys
-s = json.load(open(sys.argv[1])); s["protocol"]["taps"] = 150; json.dump(s, sys.stdout)
+# and b's folder equals a B_MORE-tap `edwards run` byte for byte.
+python3 - ref-b.json > ref-b-more.json <<'PY'
+import json, os, sys
+s = json.load(open(sys.argv[1])); s["protocol"]["taps"] = int(os.environ["B_MORE"])
+json.dump(s, sys.stdout)
 PY
-e run ref-b150.json --csv ref-b150.csv > ref-b150.log 2>&1 || fail "reference b150: $(cat ref-b150.log)"
+e run ref-b-more.json --csv ref-b-more.csv > ref-b-more.log 2>&1 || fail "reference b-more: $(cat ref-b-more.log)"
 python3 - clone/camp/campaign.json <<'PY'
 import json, os, sys
-c = json.load(open(sys.argv[1])); c["points"][1]["taps"] = 150
+c = json.load(open(sys.argv[1])); c["points"][1]["taps"] = int(os.environ["B_MORE"])
 c["points"][0]["taps"] = int(os.environ["A_TAPS"]) + 4
 json.dump(c, open(sys.argv[1], "w"))
 PY
 (cd clone && campaign run camp --for 5m --export-every 1s) || fail "extended campaign exited $?"
 order=$(grep -o '^[0-9: -]* [ab]: extended from [0-9]* to [0-9]* taps' clone/camp/.work/campaign.log |
   sed 's/^[0-9: -]* //' | tr '\n' ';')
-[ "$order" = "b: extended from 120 to 150 taps;a: extended from $A_TAPS to $((A_TAPS + 4)) taps;" ] ||
+[ "$order" = "b: extended from $B_TAPS to $B_MORE taps;a: extended from $A_TAPS to $((A_TAPS + 4)) taps;" ] ||
   fail "extensions (b, the higher priority, first): '$order' $(tail -5 clone/camp/.work/campaign.log)"
 [ "$(job_field clone/camp/points/a/job.json taps_done)" = $((A_TAPS + 4)) ] || fail "extended a: taps_done"
 grep -q 'another scene' clone/camp/.work/campaign.log && fail "more taps were taken for another scene"
 f=clone/camp/points/b
 [ "$(job_field "$f/job.json" state)" = SUCCEEDED ] || fail "extended b did not succeed"
-[ "$(job_field "$f/job.json" taps_total)" = 150 ] || fail "extended b: taps_total"
-[ "$(python3 -c "import json; print(json.load(open('$f/scene.json'))['protocol']['taps'])")" = 150 ] ||
-  fail "extended b: the folder's scene does not say 150 taps"
-cut -d, -f1-10 "$f/taps.csv" > b150.csv
-cmp -s b150.csv ref-b150.csv || fail "extended b differs from a 150-tap run: $(diff b150.csv ref-b150.csv | head -5)"
+[ "$(job_field "$f/job.json" taps_total)" = "$B_MORE" ] || fail "extended b: taps_total"
+[ "$(python3 -c "import json; print(json.load(open('$f/scene.json'))['protocol']['taps'])")" = "$B_MORE" ] ||
+  fail "extended b: the folder's scene does not say $B_MORE taps"
+cut -d, -f1-10 "$f/taps.csv" > b-more.csv
+cmp -s b-more.csv ref-b-more.csv || fail "extended b differs from a $B_MORE-tap run: $(diff b-more.csv ref-b-more.csv | head -5)"
 echo "campaign: ok"
