@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
-#include "engine/experiment/build_world.h"
 #include "bench/settled_pile.h"
+#include "engine/experiment/build_world.h"
 #include "engine/experiment/scene.h"
 
 namespace {

@@ -6,10 +6,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <numbers>
 #include <string>
@@ -43,7 +43,8 @@ void write_lammps_data(const World& w, double box_width, const std::string& dir)
   poly.precision(12);
   poly << "edwards paper pile, " << n << " decagons (corners rounded by " << kRounding
        << " m), written by pour_steps --lammps-data\n\n"
-       << n << " atoms\n" << n << " bodies\n2 atom types\n\n"
+       << n << " atoms\n"
+       << n << " bodies\n2 atom types\n\n"
        << "0 " << box_width << " xlo xhi\n0 " << box_height << " ylo yhi\n-0.01 0.01 zlo zhi\n\n"
        << "Atoms # body\n\n";
   for (int i = 0; i < n; ++i) {
@@ -78,8 +79,7 @@ void write_lammps_data(const World& w, double box_width, const std::string& dir)
     const auto p = w.position(i);
     const double r = std::sqrt(w.shape(i).area / std::numbers::pi);
     // The density column is replaced in the input (set ... density/disc).
-    disks << i + 1 << ' ' << type_of(i) << ' ' << 2.0 * r << " 1 " << p.x << ' ' << p.y
-          << " 0\n";
+    disks << i + 1 << ' ' << type_of(i) << ' ' << 2.0 * r << " 1 " << p.x << ' ' << p.y << " 0\n";
   }
 }
 

@@ -150,14 +150,16 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[k], "--min-steps") == 0) {
       min_steps = std::atol(argv[k + 1]);
     } else {
-      std::fprintf(stderr, "usage: scaling [--sizes N,N,...] [--budget PARTICLE_STEPS] "
-                           "[--min-steps M]\n");
+      std::fprintf(stderr,
+                   "usage: scaling [--sizes N,N,...] [--budget PARTICLE_STEPS] "
+                   "[--min-steps M]\n");
       return 2;
     }
   }
   std::printf(
-      "| N | box m | settle steps | timed steps | wall us/step | CPU us/step | CPU ns/particle-step "
-      "| steps with rebuild | CPU us, other steps | CPU us, rebuild steps | contacts | "
+      "| N | box m | settle steps | timed steps | wall us/step | CPU us/step | "
+      "CPU ns/particle-step | steps with rebuild | CPU us, other steps | CPU us, rebuild steps | "
+      "contacts | "
       "2 contacts / N | candidate pairs | peak RSS MiB | RSS after MiB | bytes/grain |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   int report[2];
@@ -172,7 +174,9 @@ int main(int argc, char** argv) {
     if (n < 2) continue;
     const long steps = std::max(min_steps, static_cast<long>(budget / n));
     // Settle (or find the cache) first, so the timed child's peak is not the settling's.
-    if (!in_child([&] { edwards::bench::settled_world(pile_scene(n), settle_steps(n), cache_name(n)); }) ||
+    if (!in_child([&] {
+          edwards::bench::settled_world(pile_scene(n), settle_steps(n), cache_name(n));
+        }) ||
         !in_child([&] { time_pile(n, steps, report[1]); })) {
       std::fprintf(stderr, "scaling: N = %d failed\n", n);
       ++failed;

@@ -8,10 +8,9 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "engine/experiment/build_world.h"
 #include "engine/experiment/checkpoint.h"

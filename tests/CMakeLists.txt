@@ -92,6 +92,11 @@ else()
                   "not registered")
 endif()
 
+# Every tracked C++ file formatted by the root .clang-format (skipped, 77, outside a checkout).
+add_test(NAME lint.clang_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lint/clang_format.sh
+                                        ${PROJECT_SOURCE_DIR})
+set_tests_properties(lint.clang_format PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+
 # The layering the build enforces (cmake/layers.cmake), probed with the compiler.
 add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check.sh ${CMAKE_CXX_COMPILER}
                              ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -6,8 +6,7 @@
 
 namespace edwards {
 
-void BroadPhase::reset(std::span<const double> radius, std::span<const Aabb> walls,
-                       double margin) {
+void BroadPhase::reset(std::span<const double> radius, std::span<const Aabb> walls, double margin) {
   radius_.assign(radius.begin(), radius.end());
   walls_.assign(walls.begin(), walls.end());
   margin_ = margin;

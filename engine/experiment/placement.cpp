@@ -53,9 +53,9 @@ std::vector<BodySpec> place_grains(const Scene& scene, Random& random) {
   const double limit = scene.box->height ? *scene.box->height : scene.box->wall_height;
   if (top > limit) {
     std::ostringstream m;
-    m << "the " << grains.size() << " grains do not fit in the box: their loose placement reaches y = "
-      << top << " m, above the " << (scene.box->height ? "lid" : "side walls") << " at " << limit
-      << " m";
+    m << "the " << grains.size()
+      << " grains do not fit in the box: their loose placement reaches y = " << top
+      << " m, above the " << (scene.box->height ? "lid" : "side walls") << " at " << limit << " m";
     throw SceneError("grains", m.str());
   }
   return grains;

@@ -43,12 +43,14 @@ TEST(SettlingLong, AdaptiveAndFixedGiveTheSamePhiDistribution) {
   const analysis::SeriesStatistics f = analysis::series_statistics(fixed.phi);
   const analysis::SeriesStatistics a = analysis::series_statistics(adaptive.phi);
   // Means: difference within 3 combined standard errors (autocorrelation-corrected).
-  const double se = std::hypot(f.mean_ci95_autocorr.half_width(), a.mean_ci95_autocorr.half_width()) / 1.96;
+  const double se =
+      std::hypot(f.mean_ci95_autocorr.half_width(), a.mean_ci95_autocorr.half_width()) / 1.96;
   EXPECT_LT(std::abs(f.mean - a.mean), 3.0 * se)
       << "fixed " << f.mean << " adaptive " << a.mean << " se " << se;
   // Widths: the ratio within 3 combined relative errors of sigma.
   const double rel = std::hypot(f.std_ci95_autocorr.half_width() / f.std,
-                                a.std_ci95_autocorr.half_width() / a.std) / 1.96;
+                                a.std_ci95_autocorr.half_width() / a.std) /
+                     1.96;
   EXPECT_LT(std::abs(std::log(f.std / a.std)), 3.0 * rel)
       << "fixed " << f.std << " adaptive " << a.std;
   // And adaptive relaxes for less time.

@@ -14,8 +14,8 @@ TEST(ContactLaw, PairParametersFollowThePaper) {
   const PairParameters p = grain_pair_parameters(0.009, 2.0e-4, 9.0e-9, 0.006, 1.0e-4, 2.0e-9);
   EXPECT_DOUBLE_EQ(p.characteristic_length, 0.009 * 0.006 / 0.015);
   EXPECT_DOUBLE_EQ(p.normal_mass, 2.0e-4 * 1.0e-4 / 3.0e-4);
-  EXPECT_DOUBLE_EQ(p.tangential_mass,
-                   1.0 / (1 / 2.0e-4 + 1 / 1.0e-4 + 0.009 * 0.009 / 9.0e-9 + 0.006 * 0.006 / 2.0e-9));
+  EXPECT_DOUBLE_EQ(p.tangential_mass, 1.0 / (1 / 2.0e-4 + 1 / 1.0e-4 + 0.009 * 0.009 / 9.0e-9 +
+                                             0.006 * 0.006 / 2.0e-9));
   const PairParameters w = wall_pair_parameters(0.009, 2.0e-4, 9.0e-9);
   EXPECT_DOUBLE_EQ(w.characteristic_length, 0.009);
   EXPECT_DOUBLE_EQ(w.normal_mass, 2.0e-4);
@@ -46,7 +46,7 @@ TEST(ContactLaw, CundallStrackSpringGrowsWithSlipAndIsCappedByCoulomb) {
   const double dt = 5e-5;
   const double k_t = 2.0 / 7.0 * 1000.0;
   const ContactKinematics k{4e-6, 0.005, 0.0, 0.01};  // steady slip 1 cm/s
-  const double normal = 1000.0 * 4e-6 / 0.004;          // 1 N
+  const double normal = 1000.0 * 4e-6 / 0.004;        // 1 N
   ContactHistory h;
   // First step of a new contact: the spring starts at zero, the damping acts at once.
   ContactForce f = contact_force(m, p, k, dt, h);
