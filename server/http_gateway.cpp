@@ -262,11 +262,10 @@ int HttpGateway::start(const std::string& address) {
   const std::string host = address.substr(0, colon);
   // SO_REUSEADDR only: cpp-httplib's default adds SO_REUSEPORT, with which a second edwardsd on
   // the same port starts too and the kernel splits the clients between two databases.
-  int listen_fd = -1;
-  http_->set_socket_options([&listen_fd](socket_t fd) {
+  http_->set_socket_options([this](socket_t fd) {
     const int yes = 1;
     setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
-    listen_fd = fd;
+    listen_fd_ = fd;
   });
   if (port == 0) {
     port = http_->bind_to_any_port(host);
@@ -276,7 +275,7 @@ int HttpGateway::start(const std::string& address) {
   if (port <= 0) throw std::runtime_error("cannot listen on " + address + " (HTTP)");
   // The libcpp-httplib build listens with a backlog of 5: 64 clients connecting at once lose
   // SYNs and wait out the 1 s retransmission. Listening again on the socket resizes its queue.
-  if (listen_fd >= 0) ::listen(listen_fd, SOMAXCONN);
+  if (listen_fd_ >= 0) ::listen(listen_fd_, SOMAXCONN);
   thread_ = std::thread([this] { http_->listen_after_bind(); });
   return port;
 }

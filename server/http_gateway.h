@@ -63,6 +63,7 @@ class HttpGateway {
   std::unique_ptr<GatewayServer> http_;
   std::size_t max_body_bytes_;
   std::thread thread_;
+  int listen_fd_ = -1;  // the listening socket, once bound (its queue is resized after bind)
 };
 
 }  // namespace edwards::server
