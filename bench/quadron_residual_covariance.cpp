@@ -11,7 +11,8 @@
 // of the estimator), for the GLS fit and for the diagonal (effective-variance) one.
 //
 //   quadron_residual_covariance [SETS=40] [MODE]
-//   MODE block: the moving-block bootstrap of analyze; iid: blocks of one tap; model: each
+//   MODE block: the moving-block bootstrap of analyze; circular: the same blocks wrapping around
+//   the series' end; iid: blocks of one tap; model: each
 //   series redrawn from the joint logistic fit's reweighting of the pooled taps (one density of
 //   states in the bootstrap world too); parametric: each series drawn anew from the quadron
 //   ensemble at its fitted β_rel + β0 (a continuous density of states, the model's);
@@ -62,6 +63,24 @@ double inverse_phi_mean(std::span<const double> v) {
   double sum = 0.0;
   for (const double x : v) sum += kGrainArea / x;
   return static_cast<double>(v.size()) / sum;
+}
+
+// Moving blocks that wrap around the series' end (the circular block bootstrap): every tap is
+// in as many blocks as every other, where `analyze`'s blocks hold the first and last taps less.
+Replicates circular_replicates(std::span<const double> x, std::size_t block, std::size_t count,
+                               std::uint64_t seed) {
+  BootstrapRng rng(seed);
+  const std::size_t n = x.size();
+  Replicates out(count);
+  for (auto& rep : out) {
+    rep.reserve(n + block);
+    while (rep.size() < n) {
+      const auto start = static_cast<std::size_t>(rng() % n);
+      for (std::size_t k = 0; k < block; ++k) rep.push_back(x[(start + k) % n]);
+    }
+    rep.resize(n);
+  }
+  return out;
 }
 
 // Each series redrawn (with replacement) from the pooled taps weighted by P(series | V) of the
@@ -129,7 +148,9 @@ int main(int argc, char** argv) {
         v[i].push_back(kGrainArea / p);
       }
       const std::size_t block = mode == "iid" ? 1 : bootstrap_block_length(v[i].size(), 0.5);
-      reps[i] = draw_replicates(v[i], block, kReplicates, 99991ULL * s + 7 * i + 3);
+      reps[i] = mode == "circular"
+                    ? circular_replicates(v[i], block, kReplicates, 99991ULL * s + 7 * i + 3)
+                    : draw_replicates(v[i], block, kReplicates, 99991ULL * s + 7 * i + 3);
     }
     for (std::size_t i = 0; i < kBeta.size(); ++i) {
       samples.emplace_back(v[i]);
