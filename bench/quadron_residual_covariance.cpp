@@ -148,9 +148,9 @@ int main(int argc, char** argv) {
         v[i].push_back(kGrainArea / p);
       }
       const std::size_t block = mode == "iid" ? 1 : bootstrap_block_length(v[i].size(), 0.5);
-      reps[i] = mode == "circular"
-                    ? circular_replicates(v[i], block, kReplicates, 99991ULL * s + 7 * i + 3)
-                    : draw_replicates(v[i], block, kReplicates, 99991ULL * s + 7 * i + 3);
+      const std::uint64_t seed = 99991ULL * s + 7 * i + 3;
+      reps[i] = mode == "circular" ? circular_replicates(v[i], block, kReplicates, seed)
+                                   : draw_replicates(v[i], block, kReplicates, seed);
     }
     for (std::size_t i = 0; i < kBeta.size(); ++i) {
       samples.emplace_back(v[i]);

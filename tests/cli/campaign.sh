@@ -53,9 +53,17 @@ expect_error() {  # EXIT_CODE PATTERN COMMAND...: fails with that code and a lin
   grep -q -- "$pattern" err.txt || fail "$*: no '$pattern' in: $(cat err.txt)"
 }
 
-job_field() {  # FILE KEY, or POINT KEY REV (in repo/): a field of a job.json (in commit REV)
-  if [ $# -eq 3 ]; then git show "$3:camp/points/$1/job.json"; else cat "$1"; fi |
-    python3 -c 'import json,sys; print(json.load(sys.stdin)[sys.argv[1]])' "$2"
+# FILE KEY, or POINT KEY REV (in repo/): a top-level number or string of a job.json (in commit
+# REV), empty when there is none (or no such commit yet). sed, not Python: a Python start costs
+# up to a second on a loaded machine, and step 1 polls this. job.json's top-level keys are the
+# lines indented by two.
+job_field() {
+  if [ $# -eq 3 ]; then
+    git show "$3:camp/points/$1/job.json" 2> /dev/null || true
+  else
+    cat "$1"
+  fi |
+    sed -n "s/^  \"$2\": \"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}\$/\1/p"
 }
 
 # Point a: 24 grains in a 0.1 m box, 0.5 s taps; checkpoints only after the preparation, at
@@ -117,19 +125,15 @@ rm -rf badcamp bad.json
 # only after its preparation, so any commit with taps of a): edwardsd gets SIGTERM from the
 # kernel and checkpoints, but the last export and commit never happen.
 campaign_bg run camp --for 10m --export-every 1s --commit-every 1s
-# And b still running in that commit, so that both resume. The fields are read without Python:
-# its start costs up to a second on a loaded machine, and b's run lasts ~10 s.
-committed_int() {  # POINT KEY: an integer field of the point's job.json in HEAD, 0 without one
-  local v
-  v=$(git show "HEAD:camp/points/$1/job.json" 2> /dev/null | grep -o "\"$2\": [0-9]*" | grep -o '[0-9]*$')
-  echo "${v:-0}"
-}
+# And b still running in that commit (its run lasts ~10 s), so that both resume.
 ahead=0
 until_time=$((SECONDS + 60))
 while [ $SECONDS -lt $until_time ]; do
-  b_done=$(committed_int b taps_done)
-  if [ "$(committed_int a taps_done)" -gt "$(committed_int a checkpoint_tap)" ] &&
-    [ "$b_done" -gt 0 ] && [ "$b_done" -lt "$B_TAPS" ]; then
+  a_done=$(job_field a taps_done HEAD)
+  a_checkpoint=$(job_field a checkpoint_tap HEAD)
+  b_done=$(job_field b taps_done HEAD)
+  if [ "${a_done:-0}" -gt "${a_checkpoint:-0}" ] && [ "${b_done:-0}" -gt 0 ] &&
+    [ "$b_done" -lt "$B_TAPS" ]; then
     ahead=1
     break
   fi
