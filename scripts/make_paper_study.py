@@ -4,7 +4,7 @@ under data/paper-study/scenes/ and their entries in data/paper-study/campaign.js
 pilot's points as they are. Nothing runs; `scripts/campaign run data/paper-study ...` does.
 
   scripts/make_paper_study.py --integrator verlet --time-step 5e-5 [--max-relaxation 6]
-                              [--check-time-step 2.5e-5] [--taps-now N] [--dry-run]
+                              [--check-time-step 2.5e-5] [--rounds N,N,...] [--dry-run]
 
 The points (docs/reproduction.md, "The campaign"): both sweeps of scenes/paper at 480 mm, one
 seed per point (the scenes' seed 1) — negative g at g_p = 6 ... 28 m/s^2 (12 points), rotating g
@@ -22,10 +22,12 @@ with --max-relaxation, a longer limit on a tap's relaxation so that taps end at 
 (docs/settling.md: the pilot's 5 of 100 taps hit the paper's 2.9 s). The decisions are written
 into each scene, so the scene files say exactly what ran.
 
---taps-now N runs the study in rounds: each point's campaign.json entry asks for at most N taps
-now (its scene keeps the planned number); running make_paper_study.py again with a larger N (or
-without it) raises them, and scripts/campaign extends the finished jobs from their last tap
-(docs/campaign.md). So every point of both sweeps has a first φ̄ and σ_φ after one round.
+--rounds 150,400,1000 runs the study in rounds: campaign.json's "rounds" (docs/campaign.md) takes
+every point to 150 taps (or its planned number, if fewer) before any goes on, then all to 400,
+then to 1000, then each to its planned number; scripts/campaign goes from one round to the next
+by itself, extending the finished jobs from their last tap. So every point of both sweeps has a
+first φ̄ and σ_φ after one round. (Until session 12 the rounds were per-entry "taps" caps raised
+by hand with an option --taps-now; the rounds it ran were 150, 400 and 1000.)
 """
 import argparse
 import json
@@ -84,13 +86,19 @@ def main():
     p.add_argument("--max-relaxation", type=float, default=None)
     p.add_argument("--check-time-step", type=float, default=None,
                    help="the second time step of the paper's check (default: half --time-step)")
-    p.add_argument("--taps-now", type=int, default=None,
-                   help="this round's taps per point (at most the planned number)")
+    p.add_argument("--rounds", default=None,
+                   help="increasing taps a point, comma-separated: campaign.json's rounds")
     p.add_argument("--dry-run", action="store_true", help="print the points, write nothing")
     args = p.parse_args()
     check_dt = args.check_time_step or args.time_step / 2
-    if args.taps_now is not None and args.taps_now < 1:
-        p.error("--taps-now: at least 1")
+    rounds = None
+    if args.rounds is not None:
+        try:
+            rounds = [int(x) for x in args.rounds.split(",")]
+        except ValueError:
+            p.error(f"--rounds: '{args.rounds}' is not whole numbers separated by commas")
+        if any(r < 1 for r in rounds) or any(a >= b for a, b in zip(rounds, rounds[1:])):
+            p.error(f"--rounds: '{args.rounds}' is not increasing numbers >= 1")
 
     points = []
     for g in PULSES:
@@ -113,14 +121,12 @@ def main():
     for (name, scene), prio in points:
         entry = {"scene": f"scenes/{name}.json", "priority": prio}
         planned = scene["protocol"]["taps"]
-        if args.taps_now is not None and args.taps_now < planned:
-            entry["taps"] = args.taps_now
         entries.append(entry)
         if args.dry_run:
-            now = f" (now {entry['taps']})" if "taps" in entry else ""
-            print(f"{prio:3d}  {name:32s} {planned:5d} taps{now}  "
+            print(f"{prio:3d}  {name:32s} {planned:5d} taps  "
                   f"{scene['integrator']} {scene['time_step']:g} s")
     if args.dry_run:
+        print(f"rounds: {rounds or 'none'}")
         return 0
     os.makedirs(os.path.join(STUDY, "scenes"), exist_ok=True)
     for (name, scene), _ in points:
@@ -128,6 +134,13 @@ def main():
             json.dump(scene, f, indent=2)
             f.write("\n")
     campaign["points"] = kept + entries
+    if rounds:
+        # Keys in the documented order: name, workers, rounds, points.
+        campaign = {k: v for k, v in campaign.items() if k != "points" and k != "rounds"}
+        campaign["rounds"] = rounds
+        campaign["points"] = kept + entries
+    else:
+        campaign.pop("rounds", None)
     with open(path, "w") as f:
         json.dump(campaign, f, indent=2)
         f.write("\n")
