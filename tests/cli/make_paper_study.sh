@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # scripts/make_paper_study.py in a copy: the 24 points from scenes/paper with only the study's
-# decisions changed, the pilot kept, --taps-now for rounds; the campaign file it writes is one
-# that scripts/campaign accepts.
+# decisions changed, the pilot kept, --rounds for the rounds; the campaign file it writes is one
+# that scripts/campaign accepts (and shows the first round of).
 # Args: BIN_DIR SOURCE_DIR. Writes only inside a mktemp directory.
 # shellcheck source=lib/preamble.bash
 source "$(dirname "${BASH_SOURCE[0]}")/lib/preamble.bash"
@@ -11,11 +11,13 @@ cp -r "$SRC/scenes" scenes
 cp -r "$SRC/data/paper-study/pilot" data/paper-study/pilot
 cp "$SRC/data/paper-study/campaign.json" data/paper-study/
 python3 "$SRC/scripts/make_paper_study.py" --integrator verlet --time-step 5e-5 \
-  --max-relaxation 6 --taps-now 150 > out.txt || fail "make_paper_study: $(cat out.txt)"
+  --max-relaxation 6 --rounds 150,400,1000 > out.txt || fail "make_paper_study: $(cat out.txt)"
 python3 - "$SRC" "$BIN" <<'PY' || fail "the points"
 import json, os, sys
 src = sys.argv[1]
 c = json.load(open("data/paper-study/campaign.json"))
+assert list(c) == ["name", "workers", "rounds", "points"], list(c)
+assert c["rounds"] == [150, 400, 1000], c["rounds"]
 pts = c["points"]
 assert len([p for p in pts if p["scene"].startswith("pilot/")]) == 2, "the pilot is kept"
 study = [p for p in pts if p["scene"].startswith("scenes/")]
@@ -24,7 +26,7 @@ for p in study:
     s = json.load(open(os.path.join("data/paper-study", p["scene"])))
     assert s["integrator"] == "verlet" and s["protocol"]["settle"] == "adaptive", s["name"]
     assert s["protocol"]["max_relaxation"] == 6
-    assert p.get("taps") == 150 or s["protocol"]["taps"] <= 150, p
+    assert "taps" not in p, p  # the rounds, not per-point caps
     base = s["name"].split("-dt")[0].removesuffix("-clockwise")
     ref = json.load(open(os.path.join(src, "scenes/paper", base + ".json")))
     # Only the study's decisions differ from scenes/paper.
@@ -52,4 +54,12 @@ PY
 python3 "$SRC/scripts/campaign" status data/paper-study --bin "$BIN" > status.txt 2>&1 ||
   fail "campaign status refuses the campaign file: $(cat status.txt)"
 grep -q "negative-g-480-a20 " status.txt || fail "status: $(cat status.txt)"
+grep -q "^round 1 of 4 (150 taps a point): 0/" status.txt || fail "status: $(cat status.txt)"
+grep -q "^total 0/29400 taps" status.txt || fail "status: $(cat status.txt)"
+for bad in 400,150 150,x 0; do
+  rc=0
+  python3 "$SRC/scripts/make_paper_study.py" --integrator verlet --time-step 5e-5 \
+    --rounds "$bad" > out.txt 2>&1 || rc=$?
+  [ $rc -eq 2 ] && grep -q -- "--rounds: '$bad'" out.txt || fail "--rounds $bad: exit $rc: $(cat out.txt)"
+done
 echo "make_paper_study: ok"
