@@ -12,6 +12,7 @@ endforeach()
 target_link_libraries(tap_phases PRIVATE edwards_storage)
 # The analysis's own accuracy (docs/analysis.md).
 target_link_libraries(quadron_residual_covariance PRIVATE edwards_analysis)
+target_link_libraries(block_bootstrap_bias PRIVATE edwards_analysis)
 
 # The service under the load of a group (issue 13): the clients of the integration test
 # (tests/integration/load_driver.cpp) against a fresh edwardsd, and the soak with kill -9.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <set>
@@ -291,8 +292,19 @@ AnalysisResult analyze(const std::vector<SeriesInput>& inputs, const AnalyzeOpti
                    [grain_area](double p) { return grain_area / p; });
     // One set of replicates per series, seeded by its name: the same whatever the order
     // of --series, and shared by all its pairs and the joint fit.
-    s.replicates = draw_replicates(s.v, bootstrap_block_length(s.v.size(), s.stats().tau_int_mean),
-                                   options.bootstrap, seed_for(options.seed, s.input->name));
+    const double tau = s.stats().tau_int_mean;
+    const std::size_t block = bootstrap_block_length(s.v.size(), tau);
+    s.replicates =
+        draw_replicates(s.v, block, options.bootstrap, seed_for(options.seed, s.input->name));
+    if (const double bias = block_bootstrap_variance_bias(block, tau);
+        options.bootstrap > 0 && bias < kBlockBiasWarn) {
+      std::ostringstream msg;
+      msg << "block_bootstrap_bias: tau_int " << std::setprecision(3) << tau << " with blocks of "
+          << block << " taps: bootstrap variances about " << std::setprecision(2) << -100.0 * bias
+          << " % low, errors about " << 100.0 * (1.0 - std::sqrt(1.0 + bias))
+          << " % small (AR(1) estimate; it shrinks as the series grows)";
+      s.out->warnings.push_back(msg.str());
+    }
   }
 
   // The joint fit: the reference and every series that overlaps it by the KDE rule (so

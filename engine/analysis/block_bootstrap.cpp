@@ -13,6 +13,11 @@ std::size_t bootstrap_block_length(std::size_t n, double tau_int) {
   return std::min(l, n);
 }
 
+double block_bootstrap_variance_bias(std::size_t block_length, double tau_int) {
+  if (!(tau_int > 0.5) || block_length == 0) return 0.0;
+  return -(4.0 * tau_int * tau_int - 1.0) / (4.0 * tau_int * static_cast<double>(block_length));
+}
+
 std::vector<double> block_resample(std::span<const double> x, std::size_t block_length,
                                    BootstrapRng& rng) {
   const std::size_t n = x.size();

@@ -16,6 +16,16 @@ namespace edwards::analysis {
 /// the correlation of consecutive taps.
 std::size_t bootstrap_block_length(std::size_t n, double tau_int);
 
+/// The relative bias of the moving-block bootstrap's variance of a mean with blocks of
+/// `block_length` taps on a long AR(1) series of this τ_int: blocks weight the lag-k
+/// autocovariance by (1 − k/L) (a Bartlett window), which loses −2 Σ k ρ^k / (L Σ ρ^|k|) =
+/// −(4τ² − 1)/(4 τ L) of the variance. 0 for τ_int ≤ 0.5. bench/block_bootstrap_bias measures
+/// it (docs/analysis.md); short series lose a further ~L/n.
+double block_bootstrap_variance_bias(std::size_t block_length, double tau_int);
+
+/// analyze warns when the bias above is worse than this (its errors then too small).
+constexpr double kBlockBiasWarn = -0.10;
+
 /// The generator used for every bootstrap. Block starts are drawn as rng() mod (n - L + 1)
 /// rather than with std::uniform_int_distribution, whose algorithm the standard leaves to
 /// the library: so a seed gives the same replicates with every compiler.

@@ -13,6 +13,7 @@
 #include "engine/analysis/stats.h"
 #include "engine/analysis/tap_series.h"
 #include "engine/analysis/transient.h"
+#include "random_series.h"
 
 namespace edwards::analysis {
 namespace {
@@ -336,6 +337,40 @@ TEST(AnalysisAnalyze, BadSeriesAreReportedAndTheOthersStillAnalysed) {
   EXPECT_TRUE(find(rj, "b6500")["beta_rel"].is_number());
   EXPECT_FALSE(rj["ideal_quadron"].is_null());
   EXPECT_EQ(rj["ideal_quadron"]["points"], 5);
+}
+
+// A series whose taps are correlated (AR(1), τ_int ≈ 2.8) is warned that its bootstrap errors
+// are too small (block_bootstrap_variance_bias below −10 %); the independent taps of the ladder
+// (τ_int ≈ 0.5) are not.
+TEST(AnalysisAnalyze, CorrelatedTapsAreWarnedOfTheBlockBootstrapsBias) {
+  std::vector<SeriesInput> in = ladder();
+  const double w = kEnsemble.mean_volume(6000.0);
+  const double phi = kEnsemble.grain_area / w;
+  const double sd = phi * std::sqrt(kEnsemble.volume_variance(6000.0)) / w;
+  std::mt19937_64 rng(77);
+  SeriesInput slow;
+  slow.name = "slow";
+  slow.source = "slow.csv";
+  for (const double x : test_support::ar1_sample(2500, 0.7, rng)) slow.phi.push_back(phi + sd * x);
+  in.push_back(slow);
+  AnalyzeOptions o = options_for(Method::kLogistic);
+  o.bootstrap = 5;
+  const nlohmann::json rj = to_json(analyze(in, o));
+  // A series' warnings are there only when it has some.
+  const auto warnings = [&](const std::string& name) {
+    return find(rj, name).value("warnings", nlohmann::json::array());
+  };
+  const auto warned = [&](const std::string& name) {
+    for (const auto& text : warnings(name)) {
+      if (text.get<std::string>().starts_with("block_bootstrap_bias: ")) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(warned("slow")) << warnings("slow").dump();
+  EXPECT_GT(find(rj, "slow")["tau_int"].get<double>(), 1.5);
+  for (const char* name : {"b3500", "b5000", "b6500", "b8000", "b10000"}) {
+    EXPECT_FALSE(warned(name)) << name << ": " << warnings(name).dump();
+  }
 }
 
 // The server's mode: a series the data do not let the analysis use is an error naming it.
