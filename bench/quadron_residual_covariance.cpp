@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
     if (mode.starts_with("parametric")) {
       for (std::size_t i = 0; i < kBeta.size(); ++i) {
         std::mt19937_64 scatter_rng(31337ULL * s + i);
-        std::normal_distribution<double> scatter(0.0, fisher->slope_stderr[i]);
+        std::normal_distribution<double> scatter(0.0, slope_stderr(*fisher, i));
         const double beta = mode == "parametric-truth"       ? kBeta[i]
                             : mode == "parametric-scattered" ? kBeta[i] + scatter(scatter_rng)
                                                              : -fisher->slope[i] + beta0;

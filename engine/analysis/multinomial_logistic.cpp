@@ -125,7 +125,6 @@ std::optional<MultinomialFit> multinomial_q_lines(
   MultinomialFit fit;
   fit.slope.assign(k_count, 0.0);
   fit.intercept.assign(k_count, 0.0);
-  fit.slope_stderr.assign(k_count, 0.0);
   fit.intercept_stderr.assign(k_count, 0.0);
   const double c = mean_v / sd;
   for (std::size_t k = 0; k < k_count; ++k) {
@@ -134,7 +133,6 @@ std::optional<MultinomialFit> multinomial_q_lines(
     fit.slope[k] = theta(b) / sd;
     fit.intercept[k] =
         theta(a) - theta(b) * c - std::log(static_cast<double>(samples[k].size()) / n_ref);
-    fit.slope_stderr[k] = std::sqrt(cov(b, b)) / sd;
     fit.intercept_stderr[k] = std::sqrt(cov(a, a) - 2.0 * c * cov(a, b) + c * c * cov(b, b));
   }
   fit.slope_covariance.assign(k_count * k_count, 0.0);
@@ -145,6 +143,10 @@ std::optional<MultinomialFit> multinomial_q_lines(
     }
   }
   return fit;
+}
+
+double slope_stderr(const MultinomialFit& fit, std::size_t k) {
+  return std::sqrt(fit.slope_covariance[k * fit.slope.size() + k]);
 }
 
 std::optional<std::vector<OverlapEstimate>> multinomial_overlap(
@@ -163,7 +165,7 @@ std::optional<std::vector<OverlapEstimate>> multinomial_overlap(
     out[k].method = "logistic";
     out[k].slope = fit->slope[k];
     out[k].intercept = fit->intercept[k];
-    out[k].slope_stderr_fisher = fit->slope_stderr[k];
+    out[k].slope_stderr_fisher = slope_stderr(*fit, k);
     out[k].points = pooled;
     out[k].slope_replicates.assign(count, nan);
     out[k].intercept_replicates.assign(count, nan);

@@ -20,12 +20,14 @@ namespace edwards::analysis {
 struct MultinomialFit {
   std::vector<double> slope;             ///< of Q_k(V); 0 for the reference
   std::vector<double> intercept;         ///< of Q_k(V), corrected for ln(n_k/n_r)
-  std::vector<double> slope_stderr;      ///< inverse Fisher information (independent taps)
   std::vector<double> intercept_stderr;  ///< inverse Fisher information (independent taps)
   /// cov(slope_k, slope_l), K × K row-major, inverse Fisher information (independent taps);
   /// the reference's row and column are 0.
   std::vector<double> slope_covariance;
 };
+
+/// Series k's slope error: the square root of slope_covariance's diagonal (0 for the reference).
+double slope_stderr(const MultinomialFit& fit, std::size_t k);
 
 /// Maximum likelihood by Newton's method (Eigen, step halving when the likelihood does not
 /// grow) on standardised V. nullopt for fewer than two samples, a sample of fewer than two

@@ -84,7 +84,7 @@ TEST(AnalysisMultinomial, TwoSeriesIsThePairwiseLogisticRegression) {
   ASSERT_TRUE(joint && pair);
   EXPECT_NEAR(joint->slope[0], pair->slope, 1e-8 * std::abs(pair->slope));
   EXPECT_NEAR(joint->intercept[0], pair->intercept, 1e-8 * std::abs(pair->intercept));
-  EXPECT_NEAR(joint->slope_stderr[0], pair->slope_stderr, 1e-6 * pair->slope_stderr);
+  EXPECT_NEAR(slope_stderr(*joint, 0), pair->slope_stderr, 1e-6 * pair->slope_stderr);
   EXPECT_EQ(joint->slope[1], 0.0);
 }
 
@@ -101,13 +101,13 @@ TEST(AnalysisMultinomial, RecoversKnownAnswersAndIsInvariantUnderTheReference) {
   for (std::size_t k = 0; k < betas.size(); ++k) {
     if (k == 1) continue;
     const double ln_z = kEnsemble.log_partition(betas[k]) - kEnsemble.log_partition(5000);
-    EXPECT_NEAR(-fit->slope[k], betas[k] - 5000, 3.0 * fit->slope_stderr[k]) << k;
+    EXPECT_NEAR(-fit->slope[k], betas[k] - 5000, 3.0 * slope_stderr(*fit, k)) << k;
     EXPECT_NEAR(-fit->intercept[k], ln_z, 3.0 * fit->intercept_stderr[k]) << k;
     EXPECT_NEAR(fit->slope[k] - other->slope[k], fit->slope[2], 1e-6 * std::abs(fit->slope[2]));
   }
 }
 
-// The slopes' full covariance: its diagonal is slope_stderr², the reference's row is 0, and it
+// The slopes' full covariance: symmetric, the reference's row is 0, and it
 // transforms as the slopes do under a change of reference (slope'_k = slope_k - slope_r', so
 // var'_k = C_kk + C_r'r' - 2 C_kr' exactly: the inverse Fisher information is reparametrised
 // linearly), which the fit with the other reference computes independently.
@@ -123,12 +123,11 @@ TEST(AnalysisMultinomial, SlopeCovarianceTransformsWithTheReference) {
   for (std::size_t k = 0; k < n; ++k) {
     EXPECT_EQ(c(1, k), 0.0);
     EXPECT_EQ(c(k, 1), 0.0);
-    EXPECT_NEAR(c(k, k), fit->slope_stderr[k] * fit->slope_stderr[k], 1e-9 * c(k, k) + 1e-30);
     for (std::size_t l = 0; l < n; ++l) EXPECT_NEAR(c(k, l), c(l, k), 1e-12 * c(k, k)) << k << l;
   }
   for (const std::size_t k : {0, 1, 3}) {
     const double var = c(k, k) + c(2, 2) - 2.0 * c(k, 2);
-    EXPECT_NEAR(other->slope_stderr[k] * other->slope_stderr[k], var, 1e-6 * var) << k;
+    EXPECT_NEAR(std::pow(slope_stderr(*other, k), 2), var, 1e-6 * var) << k;
   }
   EXPECT_GT(c(0, 3), 0.0);  // two series against one reference share its sample
 }
