@@ -34,6 +34,8 @@ foreach(script ${EDWARDS_CLI_TESTS})
 endforeach()
 # scripts/campaign drives edwardsd through its whole life: also one of the integration tests.
 set_tests_properties(cli.campaign PROPERTIES LABELS "cli;integration" TIMEOUT 300)
+# scripts/demo, the README's main job, on this build: two to three minutes of both cores.
+set_tests_properties(cli.demo PROPERTIES TIMEOUT 600)
 
 # Cluster tests: scripts in tests/cluster/*.sh start a real scheduler (or a schema validator)
 # here; exit 77 where they cannot (not root, or the packages of scripts/setup missing): skipped.
