@@ -117,8 +117,9 @@ void ar1(int sets, double tau, std::size_t taps, const std::string& rule) {
   std::vector<double> x(taps);
   for (int s = 0; s < sets; ++s) {
     x[0] = normal(rng);
-    for (std::size_t t = 1; t < taps; ++t)
+    for (std::size_t t = 1; t < taps; ++t) {
       x[t] = rho * x[t - 1] + std::sqrt(1 - rho * rho) * normal(rng);
+    }
     const double var = std::pow(
         replicate_std(replicate_means(draw_replicates(x, block, kReplicates, 777ULL * s + 1))), 2);
     ratio += var / exact;

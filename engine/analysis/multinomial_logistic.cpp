@@ -20,8 +20,9 @@ struct Objective {
   Eigen::MatrixXd hessian;
 };
 
-Objective evaluate(const std::vector<std::vector<double>>& u, const std::vector<int>& column,
-                   const Eigen::VectorXd& theta, bool derivatives) {
+Objective evaluate(const std::vector<std::vector<double>>& u,
+                   const std::vector<Eigen::Index>& column, const Eigen::VectorXd& theta,
+                   bool derivatives) {
   const auto m = static_cast<Eigen::Index>(theta.size() / 2);
   Objective o;
   if (derivatives) {
@@ -30,7 +31,7 @@ Objective evaluate(const std::vector<std::vector<double>>& u, const std::vector<
   }
   Eigen::VectorXd eta(m), p(m);
   for (std::size_t k = 0; k < u.size(); ++k) {
-    const int own = column[k];  // -1 for the reference
+    const Eigen::Index own = column[k];  // -1 for the reference
     for (const double x : u[k]) {
       for (Eigen::Index j = 0; j < m; ++j) eta(j) = theta(2 * j) + theta(2 * j + 1) * x;
       // log Σ exp with the reference's 0 included, stable for large η.
@@ -78,8 +79,8 @@ std::optional<MultinomialFit> multinomial_q_lines(
   const double sd = std::sqrt(sum2 / (total - 1.0));
   if (!(sd > 0.0)) return std::nullopt;
   std::vector<std::vector<double>> u(k_count);
-  std::vector<int> column(k_count, -1);
-  int next = 0;
+  std::vector<Eigen::Index> column(k_count, -1);
+  Eigen::Index next = 0;
   for (std::size_t k = 0; k < k_count; ++k) {
     u[k].reserve(samples[k].size());
     for (const double v : samples[k]) u[k].push_back((v - mean_v) / sd);
@@ -114,7 +115,7 @@ std::optional<MultinomialFit> multinomial_q_lines(
     theta = trial;
     // Separation drives a slope to infinity; > 50 per standard deviation of V means a
     // series barely overlaps the others.
-    for (int j = 0; j < next; ++j) {
+    for (Eigen::Index j = 0; j < next; ++j) {
       if (std::abs(theta(2 * j + 1)) > 50.0) return std::nullopt;
     }
     o = evaluate(u, column, theta, true);
