@@ -675,6 +675,11 @@ def findings(edwards, points, rows, min_taps, figures_dir=None, tmp=None):
                              "phi_std_predicted", "ln_z_rel", "ln_z_rel_stderr",
                              "ln_z_rel_predicted")}}
                         for p in analysed]
+    # The moving blocks' own bias (docs/analysis.md): the points analyze warned of.
+    result["bootstrap_bias"] = [
+        {"point": p.name, "warning": w} for p in analysed
+        for w in by["kde"][names[p.name]].get("warnings") or []
+        if w.startswith("block_bootstrap_bias: ")]
     if figures_dir:
         result["figures"] = draw_figures(edwards, figures_dir, analysed, rows, reference, names,
                                          tmp) + draw_segregation(edwards, figures_dir,
@@ -1447,6 +1452,14 @@ def findings_markdown(res, rows, figures, docs_dir):
         "1 % of √2", f[9]["verdict"])
     row(10, "segregation", f[10]["project"], "checked by cumulative counts", f[10]["verdict"])
     print()
+    biased = res.get("bootstrap_bias") or []
+    if biased:
+        print("Bootstrap errors (docs/analysis.md, \"The moving-block bootstrap's own bias\"): "
+              "too small where the taps are correlated — " + "; ".join(
+                  f"{b['point']}: {b['warning'].removeprefix('block_bootstrap_bias: ')}"
+                  for b in biased) + ". Every other point's τ_int gives a bias under 10 % of "
+              "variance.")
+        print()
     print("Rules. " + res["verdict_rule"] + " (1) The extremum over the analysed points of the "
           "sweep, resolved when it has analysed points on both sides and its 95 % interval "
           "(autocorrelation-corrected) is clear of both neighbours'; then agrees when "

@@ -37,6 +37,17 @@ def edit(point, key, value):
 edit("negative-g-a15", "pulse_accel", 15)
 edit("rotating-g-f1", "frequency", 1.0)
 edit("rotating-g-f2", "frequency", 2.0)
+# negative-g-a15's φ smoothed over 8 taps: correlated taps (τ_int ≈ 4), which analyze warns of
+# (block_bootstrap_bias) and the findings list.
+import csv
+path = f"{sys.argv[1]}/negative-g-a15/taps.csv"
+rows = list(csv.reader(open(path)))
+col = rows[0].index("phi")
+phi = [float(r[col]) for r in rows[1:]]
+for i, r in enumerate(rows[1:]):
+    window = phi[max(0, i - 7):i + 1]
+    r[col] = repr(sum(window) / len(window))
+csv.writer(open(path, "w", newline=""), lineterminator="\n").writerows(rows)
 PY
 
 # Segregation profiles as a campaign keeps them (segregation/POINT.csv, docs/campaign.md) for
@@ -68,6 +79,8 @@ python3 "$SRC/scripts/paper_study.py" findings "$TMP/study" --edwards "$BIN/edwa
 for n in 1 2 3 4 5 6a 6b 6c 6d 7 8 9 10; do
   grep -q "^| $n | " "$TMP/f.md" || fail "markdown: no row for finding $n"
 done
+grep -q "^Bootstrap errors (docs/analysis.md.*negative-g-a15: tau_int" "$TMP/f.md" ||
+  fail "markdown: no bootstrap-bias paragraph: $(grep -A1 'Bootstrap' "$TMP/f.md")"
 grep -q "^- Not analysed yet: .*rotating-g-f2 (90 taps" "$TMP/f.md" ||
   fail "markdown: rotating-g-f2 not listed as not analysed: $(grep 'Not analysed' "$TMP/f.md")"
 for f in phi_parameter-negative_g phi_parameter-rotating_g q_v beta_phi ln_z sigma_phi stress; do
@@ -119,6 +132,9 @@ for method in ("kde", "logistic"):
     assert k == c and all(0 <= x["p_value"] <= 1 for x in c), (k, c)
     compared = compared or bool(c)
 assert compared, "no protocol comparison by either estimator"
+# The correlated point, and only it, is listed with the blocks' bias.
+assert [b["point"] for b in d["bootstrap_bias"]] == ["negative-g-a15"], d["bootstrap_bias"]
+assert "% low" in d["bootstrap_bias"][0]["warning"], d["bootstrap_bias"]
 # The figures' analysis is the findings' (kept taps, same names).
 b = json.load(open(f"{sys.argv[1].rsplit('/', 1)[0]}/fig/beta_phi.json"))
 kde = {s["series"]: s["beta_kde"] for s in d["series"]}
