@@ -6,41 +6,8 @@
 # --csv` byte for byte. Also: the lock, status, export -> import -> export, idempotent import,
 # damaged folders refused.
 # Args: BIN_DIR SOURCE_DIR
-set -euo pipefail
-bin=$1
-src=$2
-work=$(mktemp -d)
-campaign_pid=""
-cleanup() {
-  if [ -n "$campaign_pid" ]; then kill -9 "$campaign_pid" 2> /dev/null || true; fi
-  local f
-  for f in "$work"/repo/camp/.work/server.json "$work"/clone/camp/.work/server.json; do
-    if [ -f "$f" ]; then
-      kill -9 "$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["pid"])' "$f")" \
-        2> /dev/null || true
-    fi
-  done
-  rm -rf "$work"
-  return 0
-}
-trap cleanup EXIT
-cd "$work"
-fail() {
-  echo "FAIL: $*" >&2
-  for f in "$work"/repo/camp/.work/campaign.log "$work"/clone/camp/.work/campaign.log; do
-    [ -f "$f" ] && { echo "--- $f" >&2; cat "$f" >&2; }
-  done
-  exit 1
-}
-campaign() { python3 "$src/scripts/campaign" "$@"; }
-campaign_bg() {  # in the background, $! the script's own pid (not a subshell's)
-  python3 "$src/scripts/campaign" "$@" &
-  campaign_pid=$!
-}
-e() { "$bin/edwards" "$@"; }
-# Git of this test only: no global or system configuration, and never the source repository.
-export GIT_CONFIG_GLOBAL="$work/gitconfig" GIT_CONFIG_NOSYSTEM=1 GIT_CEILING_DIRECTORIES="$work"
-export EDWARDS_BIN="$bin"
+# shellcheck source=lib/campaign.bash
+source "$(dirname "${BASH_SOURCE[0]}")/lib/campaign.bash"
 # The points' taps (below), for the Python checks too; b's after step 5's extension.
 export A_TAPS=600 B_TAPS=360
 export B_MORE=$((B_TAPS + 30))
@@ -96,15 +63,15 @@ s["name"] = "b"
 s["protocol"]["pulse_accel"] = 18
 json.dump(s, open("ref-b.json", "w"))
 PY
+pids=()
 for p in a b; do
   e run "ref-$p.json" --csv "ref-$p.csv" --out "ref-$p.sqlite" > "ref-$p.log" 2>&1 &
+  pids+=($!)
 done
-wait || fail "a reference run failed: $(cat ref-*.log)"
+wait_all "${pids[@]}"
 
+new_repo repo
 mkdir -p repo/camp
-git -C repo init -q
-git -C repo config user.name "campaign test"
-git -C repo config user.email "test@example.invalid"
 cat > repo/camp/campaign.json << EOF
 {"name": "test", "workers": 2,
  "points": [{"scene": "../../a.json", "taps": $A_TAPS},
@@ -169,9 +136,7 @@ for p in a b; do committed[$p]=$(job_field $p taps_done HEAD); done
 
 # The next session: a fresh clone, without the work folder, only the committed files.
 cd "$work"
-git clone -q repo clone
-git -C clone config user.name "campaign test"
-git -C clone config user.email "test@example.invalid"
+clone_repo repo clone
 [ ! -e clone/camp/.work ] || fail "the clone has a work folder"
 cd clone
 campaign status camp > status.txt || fail "status in the clone"

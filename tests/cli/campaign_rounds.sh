@@ -1,43 +1,18 @@
 #!/usr/bin/env bash
 # scripts/campaign with rounds (campaign.json "rounds": every point to the first round's taps,
-# then all to the next, then each to its own): two points on one worker (so that a barrier not kept shows: the higher priority would run on alone), stopped by SIGTERM in
-# round 2, resumed from a fresh clone, run to the end. No tap of a round starts before every
+# then all to the next, then each to its own): two points on one worker (so that a barrier not
+# kept shows: the higher priority would run on alone), stopped by SIGTERM in round 2, resumed from a fresh clone, run to the end. No tap of a round starts before every
 # point has the round before (the job folders' runs, with their times, say which ran when); the
 # round is found again from the committed data; the series equal uninterrupted `edwards run`s
 # byte for byte. Also: status's round line, bad rounds refused naming the field.
 # Args: BIN_DIR SOURCE_DIR
-set -euo pipefail
-bin=$1
-src=$2
-work=$(mktemp -d)
-campaign_pid=""
-cleanup() {
-  if [ -n "$campaign_pid" ]; then kill -9 "$campaign_pid" 2> /dev/null || true; fi
-  local f
-  for f in "$work"/repo/camp/.work/server.json "$work"/clone/camp/.work/server.json; do
-    if [ -f "$f" ]; then
-      kill -9 "$(sed -n 's/.*"pid": \([0-9]*\).*/\1/p' "$f")" 2> /dev/null || true
-    fi
-  done
-  rm -rf "$work"
-  return 0
-}
-trap cleanup EXIT
-cd "$work"
-fail() {
-  echo "FAIL: $*" >&2
-  for f in "$work"/repo/camp/.work/campaign.log "$work"/clone/camp/.work/campaign.log; do
-    [ -f "$f" ] && { echo "--- $f" >&2; cat "$f" >&2; }
-  done
-  exit 1
-}
-campaign() { python3 "$src/scripts/campaign" "$@"; }
-e() { "$bin/edwards" "$@"; }
-export GIT_CONFIG_GLOBAL="$work/gitconfig" GIT_CONFIG_NOSYSTEM=1 GIT_CEILING_DIRECTORIES="$work"
-export EDWARDS_BIN="$bin"
+# shellcheck source=lib/campaign.bash
+source "$(dirname "${BASH_SOURCE[0]}")/lib/campaign.bash"
 # a plans more taps than the last round, b fewer: b ends in round 2, a goes on alone after it.
-# Round 2 (a 90 taps, b 60) lasts a few seconds, long enough for the SIGTERM to fall in it.
-export A_TAPS=240 B_TAPS=90 R1=30 R2=120
+# Round 2 (a 570 taps, b 420; ~50 taps a second on an idle machine) lasts 20 s or more: the
+# SIGTERM, sent when the log says it has begun (the campaign sees a round's end within 2 s),
+# falls in it.
+export A_TAPS=900 B_TAPS=450 R1=30 R2=600
 
 # Two small scenes (24 grains, 0.5 s taps; b another seed and pulse), and their references.
 python3 - "$src/scenes/small/negative-g.json" <<'PY'
@@ -55,15 +30,15 @@ for name, seed, pulse, taps in (("a", 1, 15, "A_TAPS"), ("b", 3, 18, "B_TAPS")):
     s["protocol"].update(pulse_accel=pulse, taps=int(os.environ[taps]))
     json.dump(s, open(f"{name}.json", "w"), indent=1)
 PY
+pids=()
 for p in a b; do
   e run "$p.json" --csv "ref-$p.csv" > "ref-$p.log" 2>&1 &
+  pids+=($!)
 done
-wait || fail "a reference run failed: $(cat ref-*.log)"
+wait_all "${pids[@]}"
 
+new_repo repo
 mkdir -p repo/camp
-git -C repo init -q
-git -C repo config user.name "campaign test"
-git -C repo config user.email "test@example.invalid"
 cd repo
 
 # Bad rounds name the field; nothing starts.
@@ -89,8 +64,7 @@ grep -q "^round 1 of 3 ($R1 taps a point): 0/$((2 * R1)) taps" status.txt ||
 grep -Eq "^a +0/$R1 +not started .* $A_TAPS\$" status.txt || fail "status of a: $(cat status.txt)"
 
 # 1. Until SIGTERM in round 2 (the log says when it begins).
-python3 "$src/scripts/campaign" run camp --for 10m --export-every 1s --commit-every 1s &
-campaign_pid=$!
+campaign_bg run camp --for 10m --export-every 1s --commit-every 1s
 for _ in $(seq 1 600); do
   grep -q "now round 2 of 3" camp/.work/campaign.log 2> /dev/null && break
   sleep 0.1
@@ -108,9 +82,7 @@ git log --format=%s | grep -q "; round 2 of 3 ($R2 taps a point): [0-9]* of $((R
 # 2. A fresh clone finds round 2 in the committed folders (at least one point short of R2), and
 # runs to the end.
 cd "$work"
-git clone -q repo clone
-git -C clone config user.name "campaign test"
-git -C clone config user.email "test@example.invalid"
+clone_repo repo clone
 cd clone
 campaign status camp > status.txt || fail "status in the clone"
 grep -q "^round 2 of 3 ($R2 taps a point): " status.txt || fail "status in the clone: $(cat status.txt)"
