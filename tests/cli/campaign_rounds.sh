@@ -4,7 +4,8 @@
 # kept shows: the higher priority would run on alone), stopped by SIGTERM in round 2, resumed from a fresh clone, run to the end. No tap of a round starts before every
 # point has the round before (the job folders' runs, with their times, say which ran when); the
 # round is found again from the committed data; the series equal uninterrupted `edwards run`s
-# byte for byte. Also: status's round line, bad rounds refused naming the field.
+# byte for byte. Then: at a round's end no worker waits for its last points (the finished ones
+# go on early). Also: status's round line, bad rounds refused naming the field.
 # Args: BIN_DIR SOURCE_DIR
 # shellcheck source=lib/campaign.bash
 source "$(dirname "${BASH_SOURCE[0]}")/lib/campaign.bash"
@@ -134,5 +135,28 @@ for p in a b; do
   cut -d, -f1-10 "clone/camp/points/$p/taps.csv" > "$p.csv"
   cmp -s "$p.csv" "ref-$p.csv" ||
     fail "$p: taps.csv differs from edwards run: $(diff "$p.csv" "ref-$p.csv" | head -5)"
+done
+
+# 3. No worker waits for a round's last point: three points on two workers, rounds [300], 400
+# planned. c1 and c2 run round 1 together, then c3 runs it alone; meanwhile c1, then c2, go on
+# into the last round early (highest priority first), and c3 after the round.
+mkdir clone/camp2
+cat > clone/camp2/campaign.json << EOF
+{"name": "early", "workers": 2, "rounds": [300],
+ "points": [{"scene": "../../a.json", "name": "c1", "taps": 400, "priority": 3},
+            {"scene": "../../a.json", "name": "c2", "taps": 400, "priority": 2},
+            {"scene": "../../a.json", "name": "c3", "taps": 400, "priority": 1}]}
+EOF
+(cd clone && campaign run camp2 --for 5m --export-every 1s) || fail "the early campaign exited $?"
+log=clone/camp2/.work/campaign.log
+grep -q 'stopping: every point has ended' $log || fail "the early campaign did not end"
+order=$(grep -o 'c[123]: extended from 300 to 400 taps.*\|round 1 of 2 (300 taps a point) complete' \
+  $log | tr '\n' ';')
+expect="c1: extended from 300 to 400 taps, early (a worker would wait);"
+expect+="c2: extended from 300 to 400 taps, early (a worker would wait);"
+expect+="round 1 of 2 (300 taps a point) complete;c3: extended from 300 to 400 taps;"
+[ "$order" = "$expect" ] || fail "early extensions: '$order'"
+for p in c1 c2 c3; do
+  grep -q '"taps_done": 400,' clone/camp2/points/$p/job.json || fail "$p did not reach 400 taps"
 done
 echo "campaign_rounds: ok"

@@ -1,8 +1,7 @@
 # The set-up of the scripts/campaign tests (sourced first thing; args BIN_DIR SOURCE_DIR): strict
 # mode; bin, src and a private work folder (the current directory), removed at exit after every
 # campaign and edwardsd the test started is killed (campaign_pid, and the servers the campaigns
-# in work/repo/camp and work/clone/camp name in .work/server.json); fail MESSAGE, which prints
-# those campaigns' logs; campaign ARGS, campaign_bg ARGS (its pid in campaign_pid), e ARGS
+# in work/*/camp* name in .work/server.json); fail MESSAGE, which prints those campaigns' logs; campaign ARGS, campaign_bg ARGS (its pid in campaign_pid), e ARGS
 # (edwards); git of the test only, never the source repository's or the user's.
 set -euo pipefail
 bin=$1
@@ -12,7 +11,7 @@ campaign_pid=""
 cleanup() {
   if [ -n "$campaign_pid" ]; then kill -9 "$campaign_pid" 2> /dev/null || true; fi
   local f
-  for f in "$work"/repo/camp/.work/server.json "$work"/clone/camp/.work/server.json; do
+  for f in "$work"/*/camp*/.work/server.json; do
     if [ -f "$f" ]; then
       kill -9 "$(sed -n 's/.*"pid": \([0-9]*\).*/\1/p' "$f")" 2> /dev/null || true
     fi
@@ -24,7 +23,7 @@ trap cleanup EXIT
 cd "$work"
 fail() {
   echo "FAIL: $*" >&2
-  for f in "$work"/repo/camp/.work/campaign.log "$work"/clone/camp/.work/campaign.log; do
+  for f in "$work"/*/camp*/.work/campaign.log; do
     [ -f "$f" ] && { echo "--- $f" >&2; cat "$f" >&2; }
   done
   exit 1
