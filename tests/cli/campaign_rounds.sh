@@ -77,7 +77,8 @@ rc=0
 wait $campaign_pid || rc=$?
 campaign_pid=""
 [ $rc -eq 0 ] || fail "campaign after SIGTERM exited $rc"
-git log --format=%s | grep -q "; round 2 of 3 ($R2 taps a point): [0-9]* of $((R2 + B_TAPS))$" ||
+# (grep -q on a pipe would end git early: pipefail would see its SIGPIPE)
+grep -q "; round 2 of 3 ($R2 taps a point): [0-9]* of $((R2 + B_TAPS))$" <<< "$(git log --format=%s)" ||
   fail "no commit naming round 2: $(git log --format=%s | head -3)"
 
 # 2. A fresh clone finds round 2 in the committed folders (at least one point short of R2), and
@@ -97,6 +98,9 @@ grep -q "^last round (3 of 3: every point to its taps): " status.txt ||
   fail "status at the end: $(cat status.txt)"
 grep -q "^total $((A_TAPS + B_TAPS))/$((A_TAPS + B_TAPS)) taps: done" status.txt ||
   fail "status at the end: $(cat status.txt)"
+# The campaign's own rate: every tap of both points in its runs, over the time they ran.
+grep -Eq "^so far $((A_TAPS + B_TAPS)) taps in [0-9.]+ h of running, [0-9]+ taps/h over all workers\$" \
+  status.txt || fail "status at the end: $(cat status.txt)"
 
 # Every run (a stretch of taps one worker measured without a stop) that goes beyond a round's
 # taps starts only once every point has measured that round's: the rounds are barriers.
