@@ -41,9 +41,11 @@ below 0.99 "$(p "$TMP/wide.json" shape)" || fail "shape p $(p "$TMP/wide.json" s
 # --discard auto: MSER-5 per series, reported with the rule.
 "$BIN" compare "$TMP/a.csv" "$TMP/shifted.csv" --discard auto --json > "$TMP/auto.json"
 grep -q '"discard_rule": "mser-5"' "$TMP/auto.json" || fail "no discard rule in the JSON"
-"$BIN" compare "$TMP/a.csv" "$TMP/shifted.csv" --discard 7 --json | grep -q '"discarded": 7' \
-  || fail "--discard 7 not applied"
-"$BIN" compare "$TMP/a.csv" "$TMP/shifted.csv" | grep -q "Welch t" || fail "no text output"
+# (Into a file first: `| grep -q` under pipefail fails if grep's early exit ends the writer.)
+"$BIN" compare "$TMP/a.csv" "$TMP/shifted.csv" --discard 7 --json > "$TMP/seven.json"
+grep -q '"discarded": 7' "$TMP/seven.json" || fail "--discard 7 not applied"
+"$BIN" compare "$TMP/a.csv" "$TMP/shifted.csv" > "$TMP/text.txt"
+grep -q "Welch t" "$TMP/text.txt" || fail "no text output"
 
 # Bad input: exit 2, the flag or file named.
 set +e
