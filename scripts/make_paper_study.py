@@ -133,14 +133,12 @@ def main():
         with open(os.path.join(STUDY, "scenes", f"{name}.json"), "w") as f:
             json.dump(scene, f, indent=2)
             f.write("\n")
-    campaign["points"] = kept + entries
+    # Keys in the documented order: name, workers, rounds (if any), points.
+    campaign.pop("rounds", None)
+    campaign.pop("points")
     if rounds:
-        # Keys in the documented order: name, workers, rounds, points.
-        campaign = {k: v for k, v in campaign.items() if k != "points" and k != "rounds"}
         campaign["rounds"] = rounds
-        campaign["points"] = kept + entries
-    else:
-        campaign.pop("rounds", None)
+    campaign["points"] = kept + entries
     with open(path, "w") as f:
         json.dump(campaign, f, indent=2)
         f.write("\n")
