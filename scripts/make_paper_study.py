@@ -27,7 +27,8 @@ every point to 150 taps (or its planned number, if fewer) before any goes on, th
 then to 1000, then each to its planned number; scripts/campaign goes from one round to the next
 by itself, extending the finished jobs from their last tap. So every point of both sweeps has a
 first φ̄ and σ_φ after one round. (Until session 12 the rounds were per-entry "taps" caps raised
-by hand with an option --taps-now; the rounds it ran were 150, 400 and 1000.)
+by hand with an option --taps-now; the rounds it ran were 150, 400 and 1000. The study runs
+--rounds 150,400,1000,2000 since session 14: the four 3000-tap points go to 2000 together.)
 """
 import argparse
 import json
