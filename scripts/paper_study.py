@@ -714,19 +714,29 @@ def one_curve(doc):
             "beta0": q["beta0"], "chi2_per_dof": q["chi2"] / q["dof"] if q.get("dof") else None}
 
 
-def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progress=None):
+def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progress=None,
+                  references=()):
     """Finding 7's test on series drawn from one ideal-quadron ensemble (`edwards sample`:
     N z̄ = the one-curve logistic fit's N z̄/V_g times V_g, to the nearest cell): the study's
     analysed points, each at the β that fit gives it and at its kept length, analysed as the
     study is (its reference, MSER-5, the bootstrap, both estimators). One curve for both
     protocols by construction, so the rejections at 5 % over `replicates` sets are the test's
     true level in the study's geometry and the share of null p-values at or below the study's
-    is its p calibrated. Set r's series i (analysed order) has seed seed·10⁶ + r·10³ + i."""
+    is its p calibrated. Set r's series i (analysed order) has seed seed·10⁶ + r·10³ + i.
+    `references`: further points whose every null set is analysed again with that point as the
+    reference, so that a verdict of the study's series against it is calibrated against it
+    (the KDE's p depends on the reference); the sets are the same."""
     import types
     analysed = split_points(points, rows, min_taps)[0]
     if len({p.protocol for p in analysed}) < 2:
         raise RuntimeError("null: needs analysed points of two protocols")
     reference = middle(analysed, rows)
+    known = {p.name for p in analysed}
+    for name in references:
+        if name not in known:
+            raise RuntimeError(f"--references: '{name}' is not an analysed point (those with at "
+                               f"least {min_taps} taps: {', '.join(sorted(known))})")
+    further = [p for p in analysed if p.name in references]  # the main one too, if named
     names = series_names(analysed)
     labels = {p.name: p.protocol for p in analysed}
     # The study's analysis itself; its one-curve fit (`ideal_quadron`, all series, the labels
@@ -781,6 +791,16 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             one_set[m] = {"p_value": c.get("p_value"), "z_nz_over_vg": c.get("z_nz_over_vg"),
                           "joint": c.get("joint"), **one_curve(doc),
                           "beta_rel": {p.name: est.get(names[p.name]) for p in analysed}}
+            if further:
+                one_set[m]["by_reference"] = {}
+            for other in further:
+                fake_ref = next(f for f in fake if f.name == other.name)
+                try:
+                    c = first_comparison(analyze_set(edwards, fake, fake_ref, m, names, labels))
+                    one_set[m]["by_reference"][other.name] = {
+                        "p_value": c.get("p_value"), "z_nz_over_vg": c.get("z_nz_over_vg")}
+                except RuntimeError as e:
+                    one_set[m]["by_reference"][other.name] = {"error": str(e)}
         sets.append(one_set)
         if progress:
             progress(r + 1, replicates)
@@ -803,6 +823,20 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
         truth_nz = cells / grain_area
         study = one_curve(observed_docs[m])
         spread = statistics.stdev(nzs) if len(nzs) > 1 else None
+        # The level and the calibrated p of the test with each further reference.
+        null_by_reference = []
+        for other in further:
+            rps = [s[m]["by_reference"][other.name].get("p_value") for s in sets
+                   if "by_reference" in s.get(m, {})]
+            rps = [x for x in rps if x is not None]
+            kr = sum(x < 0.05 for x in rps)
+            obs = next(x["p_value"] for x in by_reference[m] if x["reference"] == other.name)
+            null_by_reference.append({
+                "reference": other.name, "sets": len(rps), "failed": len(sets) - len(rps),
+                "rejected": kr, "rejection_rate": kr / len(rps) if rps else None,
+                "rejection_rate_ci95": wilson(kr, len(rps)), "observed_p_value": obs,
+                "calibrated_p_value": (1 + sum(x <= obs for x in rps)) / (1 + len(rps))
+                if obs is not None and rps else None})
         summary[m] = {
             # The one-curve quadron fit of all series (finding 6b's N z̄/V_g) on the null sets:
             # its bias against the ensemble's N z̄/V_g and its stated error against its spread.
@@ -819,6 +853,7 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             "rejection_rate": k / len(ok) if ok else None, "rejection_rate_ci95": wilson(k, len(ok)),
             "observed_p_value": p_obs, "observed_z_nz_over_vg": observed[m].get("z_nz_over_vg"),
             "by_reference": by_reference[m],
+            "null_by_reference": null_by_reference,
             "calibrated_p_value": (1 + sum(p <= p_obs for p in ps)) / (1 + len(ps))
             if p_obs is not None and ps else None,
             "z_nz_over_vg_mean": statistics.fmean(zs) if zs else None,
@@ -833,6 +868,14 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
                          "beta0": fit["beta0"], "phi_rlp": one["phi_rlp"], "phi_rcp": one["phi_rcp"]},
             "points": {p.name: {"protocol": p.protocol, **truth[p.name]} for p in analysed},
             "summary": summary, "sets": sets}
+
+
+def rate_text(rate, ci95):
+    """A rejection rate and its Wilson interval, in percent."""
+    if rate is None:
+        return "–"
+    lo, hi = ci95
+    return f"{100 * rate:.1f} % ({100 * lo:.1f}–{100 * hi:.1f} %)"
 
 
 def null_markdown(res):
@@ -851,9 +894,7 @@ def null_markdown(res):
               sorted(next(iter(s.values()))["beta_rel_over_truth"])) + " |")
     print("|---|---|---|---|---|---|---|")
     for m, v in s.items():
-        lo, hi = v["rejection_rate_ci95"]
-        rate = "–" if v["rejection_rate"] is None else (
-            f"{100 * v['rejection_rate']:.1f} % ({100 * lo:.1f}–{100 * hi:.1f} %)")
+        rate = rate_text(v["rejection_rate"], v["rejection_rate_ci95"])
         fail = f" ({v['failed']} failed)" if v["failed"] else ""
         ratios = "; ".join(pm(r["median"], None, 3) for _, r in sorted(
             v["beta_rel_over_truth"].items()))
@@ -880,6 +921,21 @@ def null_markdown(res):
               f"{pm(o['nz_over_vg_stated_stderr_mean'], None, 1)} | "
               f"{pm(o['chi2_per_dof_mean'], None, 2)} | {study} |")
     print()
+    extra = [(m, x) for m, v in s.items() for x in v.get("null_by_reference", [])]
+    if extra:
+        print("The same null sets analysed with further references (`--references`), each "
+              "calibrating the study's p against the same reference:")
+        print()
+        print("| estimator | reference | the study's p | null sets rejected at 5 % | "
+              "rate (95 % interval) | the study's p calibrated |")
+        print("|---|---|---|---|---|---|")
+        for m, x in extra:
+            rate = rate_text(x["rejection_rate"], x["rejection_rate_ci95"])
+            fail = f" ({x['failed']} failed)" if x["failed"] else ""
+            print(f"| {m} | {x['reference']} | {pm(x['observed_p_value'], None, 3)} | "
+                  f"{x['rejected']} of {x['sets']}{fail} | {rate} | "
+                  f"{pm(x['calibrated_p_value'], None, 3)} |")
+        print()
     print("The study's series with each analysed point as the reference (the report uses "
           f"{res['reference']}, the middle in φ̄):")
     print()
@@ -1592,6 +1648,9 @@ def main():
     n.add_argument("--replicates", type=int, default=200, help="synthetic sets (default 200)")
     n.add_argument("--seed", type=int, default=1, help="the sets' generator seed (default 1)")
     n.add_argument("--json", metavar="FILE", help="also write the result as JSON to FILE")
+    n.add_argument("--references", default="", metavar="NAME,...",
+                   help="further analysed points: every null set is analysed again with each "
+                        "as the reference, calibrating the study's p against it")
     for s in (r, f, n):
         s.add_argument("dir", nargs="?", default=os.path.join(ROOT, "data", "paper-study"))
         s.add_argument("--edwards", default=os.path.join(ROOT, "build", "bin", "edwards"))
@@ -1674,8 +1733,9 @@ def run_null(args, points):
         if done % 10 == 0 or done == total:
             print(f"null: {done} of {total} sets", file=sys.stderr, flush=True)
     with tempfile.TemporaryDirectory() as tmp:
+        refs = [x for x in args.references.split(",") if x]
         res = clean(protocol_null(args.edwards, points, rows, args.min_taps, args.replicates,
-                                  args.seed, tmp, progress))
+                                  args.seed, tmp, progress, refs))
     if args.json:
         with open(args.json, "w") as out:
             json.dump(res, out, indent=1, allow_nan=False)

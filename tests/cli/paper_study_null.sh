@@ -88,14 +88,44 @@ done
 PS="$SRC/scripts/paper_study.py"
 python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 3 --seed 5 \
   --json "$TMP/null.json" 2> "$TMP/null.err" || { cat "$TMP/null.err"; fail "null"; }
+# The second run also analyses every null set with the main reference again and one further
+# (`--references`): the same sets, and the main one's repeat must give the main test's p.
+main_ref=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["reference"])' "$TMP/null.json")
+other_ref=rotating-g-480-f1p5; [ "$main_ref" = "$other_ref" ] && other_ref=negative-g-480-a10
 python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 3 --seed 5 \
+  --references "$main_ref,$other_ref" \
   --json "$TMP/null2.json" --markdown > "$TMP/null.md" 2>/dev/null || fail "null, second run"
 python3 "$PS" findings "$TMP/study" --edwards "$BIN/edwards" --json "$TMP/findings.json" \
   > /dev/null || fail "findings"
-python3 - "$TMP/null.json" "$TMP/null2.json" "$TMP/findings.json" <<'PY' || fail "null's result"
+python3 - "$TMP/null.json" "$TMP/null2.json" "$TMP/findings.json" "$other_ref" <<'PY' || fail "null's result"
 import json, sys
 r, r2, f = (json.load(open(p)) for p in sys.argv[1:4])
-assert r["sets"] == r2["sets"], "the same seed gave other sets"
+other = sys.argv[4]
+def without_refs(sets):
+    return [{m: {k: v for k, v in x.items() if k != "by_reference"} for m, x in one.items()}
+            for one in sets]
+assert r["sets"] == without_refs(r2["sets"]), "the same seed gave other sets"
+for m in ("kde", "logistic"):
+    s1, s2 = r["summary"][m], r2["summary"][m]
+    extra = {x["reference"]: x for x in s2["null_by_reference"]}
+    assert sorted(extra) == sorted([r["reference"], other]) and not s1["null_by_reference"], extra
+    again = extra[r["reference"]]  # the main reference analysed again: the same test
+    for one in r2["sets"]:
+        if one[m].get("p_value") is not None:
+            assert one[m]["by_reference"][r["reference"]]["p_value"] == one[m]["p_value"], one[m]
+    assert (again["rejected"], again["sets"], again["calibrated_p_value"],
+            again["observed_p_value"]) == (s1["rejected"], s1["sets"], s1["calibrated_p_value"],
+                                           s1["observed_p_value"]), (again, s1)
+    x = extra[other]  # the further one: its own observed p, level and calibration
+    obs = next(b["p_value"] for b in s2["by_reference"] if b["reference"] == other)
+    ps = [one[m]["by_reference"][other]["p_value"] for one in r2["sets"]
+          if "by_reference" in one[m] and one[m]["by_reference"][other].get("p_value") is not None]
+    assert x["observed_p_value"] == obs and x["sets"] == len(ps) and x["sets"] + x["failed"] == 3
+    assert x["rejected"] == sum(p < 0.05 for p in ps), x
+    assert x["calibrated_p_value"] == (1 + sum(p <= obs for p in ps)) / (1 + len(ps)), x
+    # Analysed against the further reference indeed: another reference, other p-values.
+    assert any(one[m]["by_reference"][other].get("p_value") != one[m].get("p_value")
+               for one in r2["sets"] if "by_reference" in one[m]), (m, r2["sets"])
 assert r["replicates"] == 3 and len(r["sets"]) == 3 and len(r["points"]) == 6
 assert r["reference"] == "negative-g-480-a28" or r["reference"] in r["points"]
 for m in ("kde", "logistic"):
@@ -126,15 +156,20 @@ for name, p in r["points"].items():
     assert p["n"] <= 150 and p["beta"] == p["beta_rel"] + e["beta0"], (name, p)
 print("null:", {m: (s["rejected"], s["calibrated_p_value"]) for m, s in r["summary"].items()})
 PY
-[ "$(grep -c '^| kde | ' "$TMP/null.md")" = 3 ] && [ "$(grep -c '^| logistic | ' "$TMP/null.md")" = 3 ] \
-  || fail "the markdown has no row per estimator"
+[ "$(grep -c '^| kde | ' "$TMP/null.md")" = 5 ] && [ "$(grep -c '^| logistic | ' "$TMP/null.md")" = 5 ] \
+  || fail "the markdown has no row per estimator (and per further reference)"
+grep -q "^| kde | $other_ref | " "$TMP/null.md" || fail "no row of the further reference"
 
 # 4. Bad input names the field.
 set +e
 python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 0 2> "$TMP/e1"; c1=$?
+python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 1 \
+  --references negative-g-480-a10,no-such-point 2> "$TMP/e3"; c3=$?
 rm -r "$P"/rotating-g-*
 python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 1 2> "$TMP/e2"; c2=$?
 set -e
 [ "$c1" = 2 ] && grep -q -- '--replicates' "$TMP/e1" || fail "--replicates 0: $c1 $(cat "$TMP/e1")"
 [ "$c2" = 1 ] && grep -q 'two protocols' "$TMP/e2" || fail "one protocol: $c2 $(cat "$TMP/e2")"
+[ "$c3" = 1 ] && grep -q -- "--references: 'no-such-point' is not an analysed point" "$TMP/e3" \
+  || fail "--references no-such-point: $c3 $(cat "$TMP/e3")"
 echo "paper_study null: ok"
