@@ -29,6 +29,11 @@ by itself, extending the finished jobs from their last tap. So every point of bo
 first φ̄ and σ_φ after one round. (Until session 12 the rounds were per-entry "taps" caps raised
 by hand with an option --taps-now; the rounds it ran were 150, 400 and 1000. The study runs
 --rounds 150,400,1000,2000 since session 14: the four 3000-tap points go to 2000 together.)
+
+--mirror-taps 1000 raises the two mirror-check points (f = 1.5 and 2 turned clockwise) from their
+scenes' 300 taps to 1000 through campaign.json's per-point "taps" (docs/campaign.md: a finished
+job is extended), leaving the scenes as they ran; the study uses it since session 14, when
+f = 2's mirror differed from f = 2 in φ̄ at p = 0.01 with 300 taps.
 """
 import argparse
 import json
@@ -47,6 +52,7 @@ def label(x):
 
 MIRRORED = [1.5, 2.0]  # rotating g, turned clockwise too
 MIRROR_SUFFIX = "-clockwise"
+CHECK_TAPS = 300  # the mirror and time-step checks' scenes
 
 
 def point(kind, width, value, taps, args, time_step=None, clockwise=False):
@@ -89,6 +95,9 @@ def main():
                    help="the second time step of the paper's check (default: half --time-step)")
     p.add_argument("--rounds", default=None,
                    help="increasing taps a point, comma-separated: campaign.json's rounds")
+    p.add_argument("--mirror-taps", type=int, default=None,
+                   help=f"raise the mirror check's points from their scenes' {CHECK_TAPS} taps "
+                        "to this many (campaign.json's per-point taps; the scenes unchanged)")
     p.add_argument("--dry-run", action="store_true", help="print the points, write nothing")
     args = p.parse_args()
     check_dt = args.check_time_step or args.time_step / 2
@@ -100,6 +109,9 @@ def main():
             p.error(f"--rounds: '{args.rounds}' is not whole numbers separated by commas")
         if any(r < 1 for r in rounds) or any(a >= b for a, b in zip(rounds, rounds[1:])):
             p.error(f"--rounds: '{args.rounds}' is not increasing numbers >= 1")
+    if args.mirror_taps is not None and args.mirror_taps < CHECK_TAPS:
+        p.error(f"--mirror-taps: {args.mirror_taps} is below the scenes' {CHECK_TAPS} "
+                "(a campaign's taps are only raised)")
 
     points = []
     for g in PULSES:
@@ -109,10 +121,10 @@ def main():
         taps = 3000 if ("rotating-g", f) in LONG else 1000
         points.append((point("rotating-g", 480, f, taps, args), priority("rotating-g", f)))
     for f in MIRRORED:
-        points.append((point("rotating-g", 480, f, 300, args, clockwise=True), 60))
+        points.append((point("rotating-g", 480, f, CHECK_TAPS, args, clockwise=True), 60))
     points.append((point("negative-g", 280, 20, 1000, args), 50))
-    points.append((point("negative-g", 480, 20, 300, args, check_dt), 40))
-    points.append((point("rotating-g", 480, 1.5, 300, args, check_dt), 40))
+    points.append((point("negative-g", 480, 20, CHECK_TAPS, args, check_dt), 40))
+    points.append((point("rotating-g", 480, 1.5, CHECK_TAPS, args, check_dt), 40))
 
     path = os.path.join(STUDY, "campaign.json")
     with open(path) as f:
@@ -122,6 +134,8 @@ def main():
     for (name, scene), prio in points:
         entry = {"scene": f"scenes/{name}.json", "priority": prio}
         planned = scene["protocol"]["taps"]
+        if name.endswith(MIRROR_SUFFIX) and args.mirror_taps not in (None, planned):
+            entry["taps"] = planned = args.mirror_taps  # raised in the campaign, not the scene
         entries.append(entry)
         if args.dry_run:
             print(f"{prio:3d}  {name:32s} {planned:5d} taps  "

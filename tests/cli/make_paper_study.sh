@@ -56,6 +56,26 @@ python3 "$SRC/scripts/campaign" status data/paper-study --bin "$BIN" > status.tx
 grep -q "negative-g-480-a20 " status.txt || fail "status: $(cat status.txt)"
 grep -q "^round 1 of 4 (150 taps a point): 0/" status.txt || fail "status: $(cat status.txt)"
 grep -q "^total 0/29400 taps" status.txt || fail "status: $(cat status.txt)"
+# --mirror-taps raises the two mirror points in campaign.json only: the scenes stay as they were.
+cp -r data/paper-study/scenes scenes-before
+python3 "$SRC/scripts/make_paper_study.py" --integrator verlet --time-step 5e-5 \
+  --max-relaxation 6 --rounds 150,400,1000 --mirror-taps 1000 > out.txt ||
+  fail "make_paper_study --mirror-taps: $(cat out.txt)"
+diff -r scenes-before data/paper-study/scenes > /dev/null || fail "--mirror-taps changed a scene"
+python3 - <<'PY' || fail "--mirror-taps: the points"
+import json
+c = json.load(open("data/paper-study/campaign.json"))
+raised = {p["scene"]: p["taps"] for p in c["points"] if "taps" in p}
+assert raised == {"scenes/rotating-g-480-f1p5-clockwise.json": 1000,
+                  "scenes/rotating-g-480-f2-clockwise.json": 1000}, raised
+PY
+python3 "$SRC/scripts/campaign" status data/paper-study --bin "$BIN" > status.txt 2>&1 ||
+  fail "campaign status refuses the raised campaign file: $(cat status.txt)"
+grep -q "^total 0/30800 taps" status.txt || fail "status with --mirror-taps: $(cat status.txt)"
+rc=0
+python3 "$SRC/scripts/make_paper_study.py" --integrator verlet --time-step 5e-5 \
+  --mirror-taps 200 > out.txt 2>&1 || rc=$?
+[ $rc -eq 2 ] && grep -q -- "--mirror-taps: 200 is below" out.txt || fail "--mirror-taps 200: exit $rc: $(cat out.txt)"
 for bad in 400,150 150,x 0; do
   rc=0
   python3 "$SRC/scripts/make_paper_study.py" --integrator verlet --time-step 5e-5 \
