@@ -714,6 +714,18 @@ def one_curve(doc):
             "beta0": q["beta0"], "chi2_per_dof": q["chi2"] / q["dof"] if q.get("dof") else None}
 
 
+def calibration(null_ps, total, observed):
+    """A test's level over `total` null sets (`null_ps` the p-values of those that gave one) and
+    the study's p `observed` calibrated against them: the share of null p at or below it."""
+    k = sum(x < 0.05 for x in null_ps)
+    n = len(null_ps)
+    return {"sets": n, "failed": total - n, "rejected": k,
+            "rejection_rate": k / n if n else None, "rejection_rate_ci95": wilson(k, n),
+            "observed_p_value": observed,
+            "calibrated_p_value": (1 + sum(x <= observed for x in null_ps)) / (1 + n)
+            if observed is not None and n else None}
+
+
 def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progress=None,
                   references=()):
     """Finding 7's test on series drawn from one ideal-quadron ensemble (`edwards sample`:
@@ -808,7 +820,6 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
     for m in METHODS:
         ok = [s[m] for s in sets if s[m].get("p_value") is not None]
         ps = [s["p_value"] for s in ok]
-        k = sum(p < 0.05 for p in ps)
         zs = [s["z_nz_over_vg"] for s in ok if s.get("z_nz_over_vg") is not None]
         p_obs = observed[m].get("p_value")
         ratios = {}
@@ -829,14 +840,9 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             rps = [s[m]["by_reference"][other.name].get("p_value") for s in sets
                    if "by_reference" in s.get(m, {})]
             rps = [x for x in rps if x is not None]
-            kr = sum(x < 0.05 for x in rps)
             obs = next(x["p_value"] for x in by_reference[m] if x["reference"] == other.name)
-            null_by_reference.append({
-                "reference": other.name, "sets": len(rps), "failed": len(sets) - len(rps),
-                "rejected": kr, "rejection_rate": kr / len(rps) if rps else None,
-                "rejection_rate_ci95": wilson(kr, len(rps)), "observed_p_value": obs,
-                "calibrated_p_value": (1 + sum(x <= obs for x in rps)) / (1 + len(rps))
-                if obs is not None and rps else None})
+            null_by_reference.append({"reference": other.name,
+                                      **calibration(rps, len(sets), obs)})
         summary[m] = {
             # The one-curve quadron fit of all series (finding 6b's N z̄/V_g) on the null sets:
             # its bias against the ensemble's N z̄/V_g and its stated error against its spread.
@@ -849,13 +855,10 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
                 "chi2_per_dof_mean": statistics.fmean(s["chi2_per_dof"] for s in fits)
                 if fits else None,
                 "study": study},
-            "sets": len(ok), "failed": len(sets) - len(ok), "rejected": k,
-            "rejection_rate": k / len(ok) if ok else None, "rejection_rate_ci95": wilson(k, len(ok)),
-            "observed_p_value": p_obs, "observed_z_nz_over_vg": observed[m].get("z_nz_over_vg"),
+            **calibration(ps, len(sets), p_obs),
+            "observed_z_nz_over_vg": observed[m].get("z_nz_over_vg"),
             "by_reference": by_reference[m],
             "null_by_reference": null_by_reference,
-            "calibrated_p_value": (1 + sum(p <= p_obs for p in ps)) / (1 + len(ps))
-            if p_obs is not None and ps else None,
             "z_nz_over_vg_mean": statistics.fmean(zs) if zs else None,
             "z_nz_over_vg_sd": statistics.stdev(zs) if len(zs) > 1 else None,
             "beta_rel_over_truth": ratios}
