@@ -5,6 +5,8 @@ data alone: nothing is run again.
   scripts/paper_study.py report [DIR] [--edwards build/bin/edwards] [--markdown]
   scripts/paper_study.py findings [DIR] [--edwards BIN] [--markdown] [--json FILE]
                                   [--figures OUTDIR] [--min-taps N]
+  scripts/paper_study.py null [DIR] [--edwards BIN] [--replicates N] [--seed S] [--json FILE]
+                              [--references NAME,...|all] [--methods kde,logistic] [--markdown]
 
 DIR (default data/paper-study) is a campaign folder (docs/campaign.md); every point with a
 points/NAME/taps.csv is reported. Per point: its protocol and parameter (g_p or f), taps, the
@@ -727,7 +729,7 @@ def calibration(null_ps, total, observed):
 
 
 def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progress=None,
-                  references=()):
+                  references=(), methods=METHODS):
     """Finding 7's test on series drawn from one ideal-quadron ensemble (`edwards sample`:
     N z̄ = the one-curve logistic fit's N z̄/V_g times V_g, to the nearest cell): the study's
     analysed points, each at the β that fit gives it and at its kept length, analysed as the
@@ -737,13 +739,25 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
     is its p calibrated. Set r's series i (analysed order) has seed seed·10⁶ + r·10³ + i.
     `references`: further points whose every null set is analysed again with that point as the
     reference, so that a verdict of the study's series against it is calibrated against it
-    (the KDE's p depends on the reference); the sets are the same."""
+    (the KDE's p depends on the reference); the sets are the same. `references`
+    ["all"]: every analysed point, and then also the test's minimum p over all references,
+    calibrated against the same minimum in each null set (the fair calibration of a reference
+    picked after the fact as the one giving the smallest p). `methods`: the estimators whose
+    null sets are analysed (the study's own analysis takes both)."""
     import types
     analysed = split_points(points, rows, min_taps)[0]
     if len({p.protocol for p in analysed}) < 2:
         raise RuntimeError("null: needs analysed points of two protocols")
     reference = middle(analysed, rows)
     known = {p.name for p in analysed}
+    every = list(references) == ["all"]
+    if every:
+        references = sorted(known)
+    for m in methods:
+        if m not in METHODS:
+            raise RuntimeError(f"--methods: '{m}' is not one of {', '.join(METHODS)}")
+    if not methods:
+        raise RuntimeError("--methods: at least one estimator")
     for name in references:
         if name not in known:
             raise RuntimeError(f"--references: '{name}' is not an analysed point (those with at "
@@ -792,7 +806,7 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
                                               test_area=p.test_area))
         ref = next(f for f in fake if f.name == reference.name)
         one_set = {}
-        for m in METHODS:
+        for m in methods:
             try:
                 doc = analyze_set(edwards, fake, ref, m, names, labels)
             except RuntimeError as e:
@@ -806,6 +820,10 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             if further:
                 one_set[m]["by_reference"] = {}
             for other in further:
+                if other is reference:  # the analysis just made
+                    one_set[m]["by_reference"][other.name] = {
+                        k: one_set[m][k] for k in ("p_value", "z_nz_over_vg")}
+                    continue
                 fake_ref = next(f for f in fake if f.name == other.name)
                 try:
                     c = first_comparison(analyze_set(edwards, fake, fake_ref, m, names, labels))
@@ -817,7 +835,7 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
         if progress:
             progress(r + 1, replicates)
     summary = {}
-    for m in METHODS:
+    for m in methods:
         ok = [s[m] for s in sets if s[m].get("p_value") is not None]
         ps = [s["p_value"] for s in ok]
         zs = [s["z_nz_over_vg"] for s in ok if s.get("z_nz_over_vg") is not None]
@@ -843,6 +861,20 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             obs = next(x["p_value"] for x in by_reference[m] if x["reference"] == other.name)
             null_by_reference.append({"reference": other.name,
                                       **calibration(rps, len(sets), obs)})
+        # Every reference's p in a set: its minimum, against the study's minimum over the same.
+        minimum = None
+        if every:
+            lows = []
+            for s in sets:
+                ps_ = [x.get("p_value") for x in s.get(m, {}).get("by_reference", {}).values()]
+                if ps_ and all(x is not None for x in ps_):
+                    lows.append(min(ps_))
+            obs = [x["p_value"] for x in by_reference[m]]
+            low = min(obs) if obs and all(x is not None for x in obs) else None
+            minimum = {"references": len(further),
+                       "observed_reference": next((x["reference"] for x in by_reference[m]
+                                                   if x["p_value"] == low), None),
+                       **calibration(lows, len(sets), low)}
         summary[m] = {
             # The one-curve quadron fit of all series (finding 6b's N z̄/V_g) on the null sets:
             # its bias against the ensemble's N z̄/V_g and its stated error against its spread.
@@ -859,6 +891,7 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             "observed_z_nz_over_vg": observed[m].get("z_nz_over_vg"),
             "by_reference": by_reference[m],
             "null_by_reference": null_by_reference,
+            "minimum_over_references": minimum,
             "z_nz_over_vg_mean": statistics.fmean(zs) if zs else None,
             "z_nz_over_vg_sd": statistics.stdev(zs) if len(zs) > 1 else None,
             "beta_rel_over_truth": ratios}
@@ -866,6 +899,7 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
         for v in s.values():
             v.pop("beta_rel", None)
     return {"replicates": replicates, "seed": seed, "reference": reference.name,
+            "methods": list(methods),
             "ensemble": {"quadrons": cells, "grain_area": grain_area,
                          "nz_over_vg": cells / grain_area, "fitted_nz_over_vg": fit["nz_over_vg"],
                          "beta0": fit["beta0"], "phi_rlp": one["phi_rlp"], "phi_rcp": one["phi_rcp"]},
@@ -938,6 +972,24 @@ def null_markdown(res):
             print(f"| {m} | {x['reference']} | {pm(x['observed_p_value'], None, 3)} | "
                   f"{x['rejected']} of {x['sets']}{fail} | {rate} | "
                   f"{pm(x['calibrated_p_value'], None, 3)} |")
+        print()
+    lows = [(m, v["minimum_over_references"]) for m, v in s.items()
+            if v.get("minimum_over_references")]
+    if lows:
+        print("The minimum p over all references (`--references all`), the study's against "
+              "the same minimum in each null set: the calibration of a reference chosen for "
+              "its small p:")
+        print()
+        print("| estimator | references | the study's smallest p (reference) | null sets whose "
+              "smallest p is below 5 % | rate (95 % interval) | the study's smallest p "
+              "calibrated |")
+        print("|---|---|---|---|---|---|")
+        for m, x in lows:
+            rate = rate_text(x["rejection_rate"], x["rejection_rate_ci95"])
+            fail = f" ({x['failed']} failed)" if x["failed"] else ""
+            print(f"| {m} | {x['references']} | {pm(x['observed_p_value'], None, 5)} "
+                  f"({x['observed_reference']}) | {x['rejected']} of {x['sets']}{fail} | "
+                  f"{rate} | {pm(x['calibrated_p_value'], None, 3)} |")
         print()
     print("The study's series with each analysed point as the reference (the report uses "
           f"{res['reference']}, the middle in φ̄):")
@@ -1653,7 +1705,11 @@ def main():
     n.add_argument("--json", metavar="FILE", help="also write the result as JSON to FILE")
     n.add_argument("--references", default="", metavar="NAME,...",
                    help="further analysed points: every null set is analysed again with each "
-                        "as the reference, calibrating the study's p against it")
+                        "as the reference, calibrating the study's p against it; 'all': every "
+                        "analysed point, and the minimum p over them calibrated too")
+    n.add_argument("--methods", default=",".join(METHODS), metavar="NAME,...",
+                   help="the estimators whose null sets are analysed (default: "
+                        f"{','.join(METHODS)})")
     for s in (r, f, n):
         s.add_argument("dir", nargs="?", default=os.path.join(ROOT, "data", "paper-study"))
         s.add_argument("--edwards", default=os.path.join(ROOT, "build", "bin", "edwards"))
@@ -1737,8 +1793,9 @@ def run_null(args, points):
             print(f"null: {done} of {total} sets", file=sys.stderr, flush=True)
     with tempfile.TemporaryDirectory() as tmp:
         refs = [x for x in args.references.split(",") if x]
+        methods = tuple(x for x in args.methods.split(",") if x)
         res = clean(protocol_null(args.edwards, points, rows, args.min_taps, args.replicates,
-                                  args.seed, tmp, progress, refs))
+                                  args.seed, tmp, progress, refs, methods))
     if args.json:
         with open(args.json, "w") as out:
             json.dump(res, out, indent=1, allow_nan=False)

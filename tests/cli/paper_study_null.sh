@@ -160,11 +160,53 @@ PY
   || fail "the markdown has no row per estimator (and per further reference)"
 grep -q "^| kde | $other_ref | " "$TMP/null.md" || fail "no row of the further reference"
 
+# 3b. `--references all --methods kde`: the same sets, each analysed with every point as the
+#     reference (the main one's p reused, the further one's as with `--references NAME`), and
+#     the minimum p over references: the study's against the null sets' own minima.
+python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 3 --seed 5 \
+  --references all --methods kde --json "$TMP/null3.json" --markdown > "$TMP/null3.md" \
+  2>/dev/null || fail "null --references all"
+python3 - "$TMP/null.json" "$TMP/null2.json" "$TMP/null3.json" "$other_ref" <<'PY' || fail "null's minimum over references"
+import json, sys
+r, r2, r3 = (json.load(open(p)) for p in sys.argv[1:4])
+other = sys.argv[4]
+assert r3["methods"] == ["kde"] and sorted(r3["summary"]) == ["kde"], r3["summary"].keys()
+assert all(sorted(one) == ["kde"] for one in r3["sets"])
+s1, s3 = r["summary"]["kde"], r3["summary"]["kde"]
+assert sorted(x["reference"] for x in s3["null_by_reference"]) == sorted(r["points"])
+lows = []
+for one, one1, one2 in zip(r3["sets"], r["sets"], r2["sets"]):
+    k = one["kde"]
+    assert {a: b for a, b in k.items() if a != "by_reference"} == one1["kde"], (k, one1)
+    if k.get("p_value") is None:
+        continue
+    by = k["by_reference"]
+    assert sorted(by) == sorted(r["points"]), by
+    assert by[r["reference"]]["p_value"] == k["p_value"], k
+    assert by[other] == one2["kde"]["by_reference"][other], (by[other], one2)
+    ps = [x.get("p_value") for x in by.values()]
+    if all(x is not None for x in ps):
+        lows.append(min(ps))
+x = s3["minimum_over_references"]
+study = {b["reference"]: b["p_value"] for b in s1["by_reference"]}
+low = min(study.values())
+assert x["references"] == 6 and x["observed_p_value"] == low, (x, study)
+assert study[x["observed_reference"]] == low, x
+assert x["sets"] == len(lows) and x["sets"] + x["failed"] == 3, x
+assert x["rejected"] == sum(p < 0.05 for p in lows), (x, lows)
+assert x["calibrated_p_value"] == (1 + sum(p <= low for p in lows)) / (1 + len(lows)), (x, lows)
+assert r["summary"]["kde"]["minimum_over_references"] is None  # only with `all`
+print("minimum over references:", low, lows, x["calibrated_p_value"])
+PY
+grep -q '^| kde | 6 | ' "$TMP/null3.md" || fail "no row of the minimum over references"
+
 # 4. Bad input names the field.
 set +e
 python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 0 2> "$TMP/e1"; c1=$?
 python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 1 \
   --references negative-g-480-a10,no-such-point 2> "$TMP/e3"; c3=$?
+python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 1 --methods kde,bayes \
+  2> "$TMP/e4"; c4=$?
 rm -r "$P"/rotating-g-*
 python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 1 2> "$TMP/e2"; c2=$?
 set -e
@@ -172,4 +214,5 @@ set -e
 [ "$c2" = 1 ] && grep -q 'two protocols' "$TMP/e2" || fail "one protocol: $c2 $(cat "$TMP/e2")"
 [ "$c3" = 1 ] && grep -q -- "--references: 'no-such-point' is not an analysed point" "$TMP/e3" \
   || fail "--references no-such-point: $c3 $(cat "$TMP/e3")"
+[ "$c4" = 1 ] && grep -q -- "--methods: 'bayes'" "$TMP/e4" || fail "--methods bayes: $c4 $(cat "$TMP/e4")"
 echo "paper_study null: ok"
