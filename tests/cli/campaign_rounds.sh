@@ -88,6 +88,20 @@ clone_repo repo clone
 cd clone
 campaign status camp > status.txt || fail "status in the clone"
 grep -q "^round 2 of 3 ($R2 taps a point): " status.txt || fail "status in the clone: $(cat status.txt)"
+grep -q "already asked for more" status.txt && fail "status in the clone: a job ahead? $(cat status.txt)"
+# A job already asked for more than the round (extended early, or by hand): status says so
+# beside the round, which stays the first some point has not finished (a copy, b's job raised).
+cp -r camp camp-ahead
+python3 - camp-ahead/points/b/job.json <<'PY'
+import json, os, sys
+j = json.load(open(sys.argv[1]))
+j["taps_total"] = int(os.environ["R2"]) + 1
+json.dump(j, open(sys.argv[1], "w"))
+PY
+campaign status camp-ahead > status.txt || fail "status with a job ahead"
+grep -q "^round 2 of 3 ($R2 taps a point): .* taps (1 of the 2 points' jobs already asked for more" \
+  status.txt || fail "status with a job ahead: $(cat status.txt)"
+rm -r camp-ahead
 campaign run camp --for 5m --export-every 1s --commit-every 1s || fail "resumed campaign exited $?"
 grep -q 'stopping: every point has ended' camp/.work/campaign.log || fail "did not end"
 grep -q "round 2 of 3 ($R2 taps a point) complete" camp/.work/campaign.log ||
