@@ -915,6 +915,14 @@ def rate_text(rate, ci95):
     return f"{100 * rate:.1f} % ({100 * lo:.1f}–{100 * hi:.1f} %)"
 
 
+def calibration_cells(x):
+    """A calibration's (calibration()) table cells: rejected of sets, the rate, calibrated p."""
+    fail = f" ({x['failed']} failed)" if x["failed"] else ""
+    return (f"{x['rejected']} of {x['sets']}{fail} | "
+            f"{rate_text(x['rejection_rate'], x['rejection_rate_ci95'])} | "
+            f"{pm(x['calibrated_p_value'], None, 3)}")
+
+
 def null_markdown(res):
     e, s = res["ensemble"], res["summary"]
     print(f"Series drawn from one ideal-quadron ensemble (`edwards sample`): "
@@ -931,12 +939,9 @@ def null_markdown(res):
               sorted(next(iter(s.values()))["beta_rel_over_truth"])) + " |")
     print("|---|---|---|---|---|---|---|")
     for m, v in s.items():
-        rate = rate_text(v["rejection_rate"], v["rejection_rate_ci95"])
-        fail = f" ({v['failed']} failed)" if v["failed"] else ""
         ratios = "; ".join(pm(r["median"], None, 3) for _, r in sorted(
             v["beta_rel_over_truth"].items()))
-        print(f"| {m} | {pm(v['observed_p_value'], None, 3)} | {v['rejected']} of {v['sets']}"
-              f"{fail} | {rate} | {pm(v['calibrated_p_value'], None, 3)} | "
+        print(f"| {m} | {pm(v['observed_p_value'], None, 3)} | {calibration_cells(v)} | "
               f"{pm(v['observed_z_nz_over_vg'], None, 2)}; {pm(v['z_nz_over_vg_mean'], None, 2)}"
               f" ± {pm(v['z_nz_over_vg_sd'], None, 2)} | {ratios} |")
     print()
@@ -967,11 +972,8 @@ def null_markdown(res):
               "rate (95 % interval) | the study's p calibrated |")
         print("|---|---|---|---|---|---|")
         for m, x in extra:
-            rate = rate_text(x["rejection_rate"], x["rejection_rate_ci95"])
-            fail = f" ({x['failed']} failed)" if x["failed"] else ""
             print(f"| {m} | {x['reference']} | {pm(x['observed_p_value'], None, 3)} | "
-                  f"{x['rejected']} of {x['sets']}{fail} | {rate} | "
-                  f"{pm(x['calibrated_p_value'], None, 3)} |")
+                  f"{calibration_cells(x)} |")
         print()
     lows = [(m, v["minimum_over_references"]) for m, v in s.items()
             if v.get("minimum_over_references")]
@@ -985,11 +987,8 @@ def null_markdown(res):
               "calibrated |")
         print("|---|---|---|---|---|---|")
         for m, x in lows:
-            rate = rate_text(x["rejection_rate"], x["rejection_rate_ci95"])
-            fail = f" ({x['failed']} failed)" if x["failed"] else ""
             print(f"| {m} | {x['references']} | {pm(x['observed_p_value'], None, 5)} "
-                  f"({x['observed_reference']}) | {x['rejected']} of {x['sets']}{fail} | "
-                  f"{rate} | {pm(x['calibrated_p_value'], None, 3)} |")
+                  f"({x['observed_reference']}) | {calibration_cells(x)} |")
         print()
     print("The study's series with each analysed point as the reference (the report uses "
           f"{res['reference']}, the middle in φ̄):")
