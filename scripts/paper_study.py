@@ -1717,11 +1717,18 @@ def main():
                        help="the markdown into FILE, between the lines '<!-- paper_study.py "
                             "COMMAND: begin -->' and '<!-- paper_study.py COMMAND: end -->' "
                             "(docs/reproduction.md), the rest of FILE unchanged")
+        s.add_argument("--block", metavar="NAME",
+                       help="with --into: the block '<!-- paper_study.py COMMAND NAME: begin "
+                            "-->' instead, so that a page holds more than one of a command")
     args = parser.parse_args()
+    if args.block is not None and not re.fullmatch(r"[A-Za-z0-9_-]+", args.block):
+        parser.error("--block: a name of letters, digits, '-' and '_'")
+    if args.block and not args.into:
+        parser.error("--block: only with --into")
     if args.into:
         import markdown_block  # beside this script (run as a script, its folder is on the path)
         args.markdown = True
-        name = f"paper_study.py {args.command}"
+        name = f"paper_study.py {args.command}" + (f" {args.block}" if args.block else "")
         why = markdown_block.check(args.into, name)
         if why:
             parser.error(why)

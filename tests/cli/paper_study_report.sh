@@ -54,6 +54,18 @@ python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edward
 { printf 'head\n<!-- paper_study.py report: begin -->\n'; sed -e :a -e '/^\n*$/{$d;N;ba' -e '}' "$TMP/r.md"
   printf '<!-- paper_study.py report: end -->\ntail\n'; } > "$TMP/want.md"
 cmp "$TMP/page.md" "$TMP/want.md" || fail "--into: $(diff "$TMP/page.md" "$TMP/want.md" | head -5)"
+# --block NAME: the block of that name, the command's unnamed block untouched.
+printf 'head\n<!-- paper_study.py report: begin -->\nold\n<!-- paper_study.py report: end -->\n<!-- paper_study.py report b2: begin -->\nold2\n<!-- paper_study.py report b2: end -->\ntail\n' \
+  > "$TMP/page2.md"
+python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" \
+  --into "$TMP/page2.md" --block b2 || fail "--into --block failed"
+{ printf 'head\n<!-- paper_study.py report: begin -->\nold\n<!-- paper_study.py report: end -->\n<!-- paper_study.py report b2: begin -->\n'
+  sed -e :a -e '/^\n*$/{$d;N;ba' -e '}' "$TMP/r.md"
+  printf '<!-- paper_study.py report b2: end -->\ntail\n'; } > "$TMP/want2.md"
+cmp "$TMP/page2.md" "$TMP/want2.md" || fail "--block: $(diff "$TMP/page2.md" "$TMP/want2.md" | head -5)"
+python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" \
+  --block 'b 2' --into "$TMP/page2.md" 2> "$TMP/block.err" && fail "--block with a space"
+grep -q -- "--block: a name" "$TMP/block.err" || fail "--block 'b 2': $(cat "$TMP/block.err")"
 printf 'no markers\n' > "$TMP/bare.md"
 python3 "$SRC/scripts/paper_study.py" report "$TMP/study" --edwards "$BIN/edwards" \
   --into "$TMP/bare.md" 2> "$TMP/bare.err" && fail "--into a page without markers"
