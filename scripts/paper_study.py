@@ -728,6 +728,40 @@ def calibration(null_ps, total, observed):
             if observed is not None and n else None}
 
 
+def over_references(sets, m, by_reference):
+    """The test with every analysed point as the reference (`--references all`), summarised
+    over references, the study's against each null set's: the smallest p (the fair calibration
+    of a reference picked for its small p), the median p and the count of references whose p
+    is below 5 % (two reference-free summaries). Each over the references that gave a p in
+    that set (with some, a set can leave a series without overlap: `incomplete`)."""
+    study = [x["p_value"] for x in by_reference if x["p_value"] is not None]
+    per_set = []
+    for one in sets:
+        ps_ = [x.get("p_value") for x in one.get(m, {}).get("by_reference", {}).values()]
+        ps_ = [x for x in ps_ if x is not None]
+        if ps_:
+            per_set.append(ps_)
+    if not study:
+        return None
+    low = min(study)
+    counts = [sum(x < 0.05 for x in ps_) for ps_ in per_set]
+    count = sum(x < 0.05 for x in study)
+    lows = [min(ps_) for ps_ in per_set]
+    medians = [statistics.median(ps_) for ps_ in per_set]
+    return {"references": len(by_reference), "study_references_with_p": len(study),
+            "incomplete": sum(len(ps_) < len(by_reference) for ps_ in per_set),
+            "minimum": {"observed_reference": next(x["reference"] for x in by_reference
+                                                   if x["p_value"] == low),
+                        **calibration(lows, len(sets), low), "null_values": lows},
+            "median": {**calibration(medians, len(sets), statistics.median(study)),
+                       "null_values": medians},
+            "below_5_percent": {"observed": count, "sets": len(per_set),
+                                "null_mean": statistics.fmean(counts) if counts else None,
+                                "null_largest": max(counts, default=None),
+                                "calibrated_p_value": (1 + sum(c >= count for c in counts)) /
+                                (1 + len(counts)) if counts else None}}
+
+
 def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progress=None,
                   references=(), methods=METHODS):
     """Finding 7's test on series drawn from one ideal-quadron ensemble (`edwards sample`:
@@ -861,20 +895,7 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             obs = next(x["p_value"] for x in by_reference[m] if x["reference"] == other.name)
             null_by_reference.append({"reference": other.name,
                                       **calibration(rps, len(sets), obs)})
-        # Every reference's p in a set: its minimum, against the study's minimum over the same.
-        minimum = None
-        if every:
-            lows = []
-            for s in sets:
-                ps_ = [x.get("p_value") for x in s.get(m, {}).get("by_reference", {}).values()]
-                if ps_ and all(x is not None for x in ps_):
-                    lows.append(min(ps_))
-            obs = [x["p_value"] for x in by_reference[m]]
-            low = min(obs) if obs and all(x is not None for x in obs) else None
-            minimum = {"references": len(further),
-                       "observed_reference": next((x["reference"] for x in by_reference[m]
-                                                   if x["p_value"] == low), None),
-                       **calibration(lows, len(sets), low)}
+        across = over_references(sets, m, by_reference[m]) if every else None
         summary[m] = {
             # The one-curve quadron fit of all series (finding 6b's N z̄/V_g) on the null sets:
             # its bias against the ensemble's N z̄/V_g and its stated error against its spread.
@@ -891,7 +912,7 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             "observed_z_nz_over_vg": observed[m].get("z_nz_over_vg"),
             "by_reference": by_reference[m],
             "null_by_reference": null_by_reference,
-            "minimum_over_references": minimum,
+            "over_references": across,
             "z_nz_over_vg_mean": statistics.fmean(zs) if zs else None,
             "z_nz_over_vg_sd": statistics.stdev(zs) if len(zs) > 1 else None,
             "beta_rel_over_truth": ratios}
@@ -975,20 +996,29 @@ def null_markdown(res):
             print(f"| {m} | {x['reference']} | {pm(x['observed_p_value'], None, 3)} | "
                   f"{calibration_cells(x)} |")
         print()
-    lows = [(m, v["minimum_over_references"]) for m, v in s.items()
-            if v.get("minimum_over_references")]
-    if lows:
-        print("The minimum p over all references (`--references all`), the study's against "
-              "the same minimum in each null set: the calibration of a reference chosen for "
-              "its small p:")
+    across = [(m, v["over_references"]) for m, v in s.items() if v.get("over_references")]
+    if across:
+        print("Over all references (`--references all`; in each null set over the references "
+              "that gave a p there), the study's against the null sets': the smallest p (the "
+              "calibration of a reference chosen for its small p), the median p, and how many "
+              "references give p below 5 %:")
         print()
-        print("| estimator | references | the study's smallest p (reference) | null sets whose "
-              "smallest p is below 5 % | rate (95 % interval) | the study's smallest p "
-              "calibrated |")
+        print("| estimator | over references | the study's | null sets below 5 % | "
+              "rate (95 % interval) | the study's calibrated |")
         print("|---|---|---|---|---|---|")
-        for m, x in lows:
-            print(f"| {m} | {x['references']} | {pm(x['observed_p_value'], None, 5)} "
-                  f"({x['observed_reference']}) | {calibration_cells(x)} |")
+        for m, x in across:
+            lack = (f"; {x['incomplete']} sets lack a p with some reference"
+                    if x["incomplete"] else "")
+            low, med, cnt = x["minimum"], x["median"], x["below_5_percent"]
+            print(f"| {m} | smallest p ({x['references']} references{lack}) | "
+                  f"{pm(low['observed_p_value'], None, 5)} ({low['observed_reference']}) | "
+                  f"{calibration_cells(low)} |")
+            print(f"| {m} | median p | {pm(med['observed_p_value'], None, 4)} | "
+                  f"{calibration_cells(med)} |")
+            print(f"| {m} | references with p below 5 % | {cnt['observed']} of "
+                  f"{x['study_references_with_p']} | null: mean {pm(cnt['null_mean'], None, 1)}, "
+                  f"largest {pm(cnt['null_largest'], None, 0)} (of {cnt['sets']} sets) | – | "
+                  f"{pm(cnt['calibrated_p_value'], None, 3)} |")
         print()
     print("The study's series with each analysed point as the reference (the report uses "
           f"{res['reference']}, the middle in φ̄):")

@@ -162,7 +162,8 @@ grep -q "^| kde | $other_ref | " "$TMP/null.md" || fail "no row of the further r
 
 # 3b. `--references all --methods kde`: the same sets, each analysed with every point as the
 #     reference (the main one's p reused, the further one's as with `--references NAME`), and
-#     the minimum p over references: the study's against the null sets' own minima.
+#     the summaries over references (smallest and median p, the count below 5 %), recomputed
+#     here from the sets: the study's against the null sets'.
 python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 3 --seed 5 \
   --references all --methods kde --json "$TMP/null3.json" --markdown > "$TMP/null3.md" \
   2>/dev/null || fail "null --references all"
@@ -174,7 +175,7 @@ assert r3["methods"] == ["kde"] and sorted(r3["summary"]) == ["kde"], r3["summar
 assert all(sorted(one) == ["kde"] for one in r3["sets"])
 s1, s3 = r["summary"]["kde"], r3["summary"]["kde"]
 assert sorted(x["reference"] for x in s3["null_by_reference"]) == sorted(r["points"])
-lows = []
+per_set = []
 for one, one1, one2 in zip(r3["sets"], r["sets"], r2["sets"]):
     k = one["kde"]
     assert {a: b for a, b in k.items() if a != "by_reference"} == one1["kde"], (k, one1)
@@ -184,21 +185,38 @@ for one, one1, one2 in zip(r3["sets"], r["sets"], r2["sets"]):
     assert sorted(by) == sorted(r["points"]), by
     assert by[r["reference"]]["p_value"] == k["p_value"], k
     assert by[other] == one2["kde"]["by_reference"][other], (by[other], one2)
-    ps = [x.get("p_value") for x in by.values()]
-    if all(x is not None for x in ps):
-        lows.append(min(ps))
-x = s3["minimum_over_references"]
+    ps = [x["p_value"] for x in by.values() if x.get("p_value") is not None]
+    if ps:
+        per_set.append(ps)
+x = s3["over_references"]
 study = {b["reference"]: b["p_value"] for b in s1["by_reference"]}
 low = min(study.values())
-assert x["references"] == 6 and x["observed_p_value"] == low, (x, study)
-assert study[x["observed_reference"]] == low, x
-assert x["sets"] == len(lows) and x["sets"] + x["failed"] == 3, x
-assert x["rejected"] == sum(p < 0.05 for p in lows), (x, lows)
-assert x["calibrated_p_value"] == (1 + sum(p <= low for p in lows)) / (1 + len(lows)), (x, lows)
-assert r["summary"]["kde"]["minimum_over_references"] is None  # only with `all`
-print("minimum over references:", low, lows, x["calibrated_p_value"])
+n = len(per_set)
+lo, med, cnt = x["minimum"], x["median"], x["below_5_percent"]
+assert x["references"] == 6 and x["study_references_with_p"] == 6, x
+assert x["incomplete"] == sum(len(ps) < 6 for ps in per_set), x
+assert lo["observed_p_value"] == low and study[lo["observed_reference"]] == low, (lo, study)
+mins = [min(ps) for ps in per_set]
+assert lo["sets"] == n and lo["sets"] + lo["failed"] == 3, lo
+assert lo["rejected"] == sum(p < 0.05 for p in mins), (lo, mins)
+assert lo["calibrated_p_value"] == (1 + sum(p <= low for p in mins)) / (1 + n), (lo, mins)
+def median(v):
+    v = sorted(v)
+    return (v[(len(v) - 1) // 2] + v[len(v) // 2]) / 2
+meds = [median(ps) for ps in per_set]
+m_obs = median(study.values())
+assert abs(med["observed_p_value"] - m_obs) < 1e-15, (med, m_obs)
+assert med["calibrated_p_value"] == (1 + sum(p <= m_obs for p in meds)) / (1 + n), (med, meds)
+assert lo["null_values"] == mins and med["null_values"] == meds, (lo, med, mins, meds)
+counts = [sum(p < 0.05 for p in ps) for ps in per_set]
+c_obs = sum(p < 0.05 for p in study.values())
+assert cnt["observed"] == c_obs and cnt["null_largest"] == max(counts), (cnt, counts)
+assert cnt["calibrated_p_value"] == (1 + sum(c >= c_obs for c in counts)) / (1 + n), cnt
+assert r["summary"]["kde"]["over_references"] is None  # only with `all`
+print("over references: smallest", low, mins, lo["calibrated_p_value"], "median", m_obs, meds)
 PY
-grep -q '^| kde | 6 | ' "$TMP/null3.md" || fail "no row of the minimum over references"
+grep -q '^| kde | smallest p (6 references' "$TMP/null3.md" && grep -q '^| kde | median p | ' "$TMP/null3.md" \
+  || fail "no rows of the summaries over references"
 
 # 4. Bad input names the field.
 set +e
