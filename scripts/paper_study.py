@@ -762,8 +762,72 @@ def over_references(sets, m, by_reference):
                                 (1 + len(counts)) if counts else None}}
 
 
+class PooledEnsemble:
+    """One density of states from the analysed points' kept taps pooled (`null --ensemble
+    pooled`): each tap V_k = V_g/φ_k weighted, at β, by e^(−β V_k) / Σ_j n_j e^(f_j − β_j V_k)
+    (the multistate reweighting whose maximum-likelihood β_j are the joint logistic fit's; f_j
+    solved self-consistently here). Drawn at point i's fitted β_i, a series has the data's
+    density shape where the points sit and one curve for all by construction."""
+
+    def __init__(self, taps, betas, grain_area, tolerance=1e-10, max_iterations=20000):
+        # taps: point -> its kept φ; betas: point -> β_rel (one reference: offsets cancel).
+        self.names = list(taps)
+        self.phi = [x for n in self.names for x in taps[n]]
+        v = [grain_area / x for x in self.phi]
+        centre = statistics.fmean(v)
+        self.dv = [x - centre for x in v]  # centred: e^(−β V) stays in range
+        self.beta = {n: betas[n] for n in self.names}
+        counts = {n: len(taps[n]) for n in self.names}
+        f = {n: 0.0 for n in self.names}
+        for _ in range(max_iterations):
+            log_d = [self._log_sum([(math.log(counts[j]) + f[j] - self.beta[j] * dv)
+                                    for j in self.names]) for dv in self.dv]
+            new = {}
+            for i in self.names:
+                new[i] = -self._log_sum([-self.beta[i] * dv - ld
+                                         for dv, ld in zip(self.dv, log_d)])
+            shift = new[self.names[0]]
+            new = {i: x - shift for i, x in new.items()}
+            change = max(abs(new[i] - f[i]) for i in self.names)
+            f = new
+            if change < tolerance:
+                break
+        else:
+            raise RuntimeError("null --ensemble pooled: the reweighting's free energies did not "
+                               f"converge ({change:.2g} after {max_iterations} iterations)")
+        self.log_d = [self._log_sum([(math.log(counts[j]) + f[j] - self.beta[j] * dv)
+                                     for j in self.names]) for dv in self.dv]
+
+    @staticmethod
+    def _log_sum(xs):
+        top = max(xs)
+        return top + math.log(math.fsum(math.exp(x - top) for x in xs))
+
+    def weights(self, beta):
+        """The pooled taps' probabilities at β (relative to the reference, as betas)."""
+        logs = [-beta * dv - ld for dv, ld in zip(self.dv, self.log_d)]
+        top = max(logs)
+        w = [math.exp(x - top) for x in logs]
+        total = math.fsum(w)
+        return [x / total for x in w]
+
+    def mean_phi(self, beta):
+        return math.fsum(w * x for w, x in zip(self.weights(beta), self.phi))
+
+    def draw(self, beta, n, seed, path):
+        """n independent taps at β from the pooled taps, as a tap CSV (`edwards sample`'s)."""
+        import itertools
+        import random
+        cumulative = list(itertools.accumulate(self.weights(beta)))
+        taps = random.Random(seed).choices(self.phi, cum_weights=cumulative, k=n)
+        with open(path, "w") as out:
+            out.write("tap,phi\n")
+            for t, x in enumerate(taps, 1):
+                out.write(f"{t},{x!r}\n")
+
+
 def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progress=None,
-                  references=(), methods=METHODS):
+                  references=(), methods=METHODS, ensemble="quadron"):
     """Finding 7's test on series drawn from one ideal-quadron ensemble (`edwards sample`:
     N z̄ = the one-curve logistic fit's N z̄/V_g times V_g, to the nearest cell): the study's
     analysed points, each at the β that fit gives it and at its kept length, analysed as the
@@ -777,7 +841,10 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
     ["all"]: every analysed point, and then also the test's minimum p over all references,
     calibrated against the same minimum in each null set (the fair calibration of a reference
     picked after the fact as the one giving the smallest p). `methods`: the estimators whose
-    null sets are analysed (the study's own analysis takes both)."""
+    null sets are analysed (the study's own analysis takes both). `ensemble` "pooled": the
+    series drawn instead from the study's own kept taps pooled and reweighted (PooledEnsemble:
+    one curve with the data's density shapes, taps independent); its one-curve N z̄/V_g has no
+    true value, so the fits' bias is against the study's own logistic fit."""
     import types
     analysed = split_points(points, rows, min_taps)[0]
     if len({p.protocol for p in analysed}) < 2:
@@ -813,6 +880,14 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
     if len(analysed) >= 1000:
         raise RuntimeError("null: at most 999 points (the seeds' rule)")
     fitted = {s["name"]: s for s in one["series"]}
+    if ensemble not in ("quadron", "pooled"):
+        raise RuntimeError(f"--ensemble: '{ensemble}' is not quadron or pooled")
+    pooled = None
+    if ensemble == "pooled":
+        kept = {p.name: [float(r["phi"]) for r in p.rows[fitted[names[p.name]]["discarded"]:]]
+                for p in analysed}
+        pooled = PooledEnsemble(kept, {p.name: fitted[names[p.name]]["beta_rel"]
+                                       for p in analysed}, grain_area)
     truth = {p.name: {"beta_rel": fitted[names[p.name]]["beta_rel"],
                       "beta": fitted[names[p.name]]["beta_rel"] + fit["beta0"],
                       "n": fitted[names[p.name]]["n"]} for p in analysed}
@@ -832,10 +907,14 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
         fake = []
         for i, p in enumerate(analysed):
             path = os.path.join(folder, f"{p.name}.csv")
-            run([edwards, "sample", "--cells", str(cells), "--grain-area", repr(grain_area),
-                 "--rlp", repr(one["phi_rlp"]), "--rcp", repr(one["phi_rcp"]),
-                 "--beta", repr(truth[p.name]["beta"]), "--taps", str(truth[p.name]["n"]),
-                 "--seed", str(seed * 10**6 + r * 10**3 + i), "--out", path])
+            if pooled:
+                pooled.draw(truth[p.name]["beta_rel"], truth[p.name]["n"],
+                            seed * 10**6 + r * 10**3 + i, path)
+            else:
+                run([edwards, "sample", "--cells", str(cells), "--grain-area", repr(grain_area),
+                     "--rlp", repr(one["phi_rlp"]), "--rcp", repr(one["phi_rcp"]),
+                     "--beta", repr(truth[p.name]["beta"]), "--taps", str(truth[p.name]["n"]),
+                     "--seed", str(seed * 10**6 + r * 10**3 + i), "--out", path])
             fake.append(types.SimpleNamespace(name=p.name, taps_csv=path,
                                               test_area=p.test_area))
         ref = next(f for f in fake if f.name == reference.name)
@@ -883,7 +962,7 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
         fits = [s for s in ok if s.get("nz_over_vg") is not None]
         nzs = [s["nz_over_vg"] for s in fits]
         stated = [s["nz_over_vg_stderr"] for s in fits]
-        truth_nz = cells / grain_area
+        truth_nz = fit["nz_over_vg"] if pooled else cells / grain_area
         study = one_curve(observed_docs[m])
         spread = statistics.stdev(nzs) if len(nzs) > 1 else None
         # The level and the calibrated p of the test with each further reference.
@@ -921,10 +1000,13 @@ def protocol_null(edwards, points, rows, min_taps, replicates, seed, tmp, progre
             v.pop("beta_rel", None)
     return {"replicates": replicates, "seed": seed, "reference": reference.name,
             "methods": list(methods),
-            "ensemble": {"quadrons": cells, "grain_area": grain_area,
+            "ensemble": {"kind": ensemble, "quadrons": cells, "grain_area": grain_area,
                          "nz_over_vg": cells / grain_area, "fitted_nz_over_vg": fit["nz_over_vg"],
                          "beta0": fit["beta0"], "phi_rlp": one["phi_rlp"], "phi_rcp": one["phi_rcp"]},
-            "points": {p.name: {"protocol": p.protocol, **truth[p.name]} for p in analysed},
+            "points": {p.name: {"protocol": p.protocol, **truth[p.name],
+                                **({"pooled_phi_mean": pooled.mean_phi(truth[p.name]["beta_rel"]),
+                                    "phi_mean": rows[p.name]["phi_mean"]} if pooled else {})}
+                       for p in analysed},
             "summary": summary, "sets": sets}
 
 
@@ -946,13 +1028,23 @@ def calibration_cells(x):
 
 def null_markdown(res):
     e, s = res["ensemble"], res["summary"]
-    print(f"Series drawn from one ideal-quadron ensemble (`edwards sample`): "
-          f"N z̄ = {e['quadrons']} quadrons in V_g = {e['grain_area']:.5f} m² "
-          f"(N z̄/V_g = {e['nz_over_vg']:.1f} m⁻², the study's one-curve logistic fit "
-          f"{e['fitted_nz_over_vg']:.1f}), each of the {len(res['points'])} analysed points at "
-          f"the β of that fit (β0 = {e['beta0']:.0f} m⁻² plus its β_rel) and its kept length, "
-          f"taps independent; {res['replicates']} sets (seed {res['seed']}), each analysed as "
-          f"the study is (reference {res['reference']}, MSER-5, the bootstrap, one joint fit).")
+    if e.get("kind") == "pooled":
+        print(f"Series drawn from the study's own kept taps, pooled and reweighted to one density "
+              f"of states (`--ensemble pooled`), each of the {len(res['points'])} analysed points "
+              f"at its β_rel of the study's one-curve logistic fit and its kept length, taps "
+              f"independent (the one-curve fit's 'truth' below is the study's logistic "
+              f"{e['fitted_nz_over_vg']:.1f} m⁻²); {res['replicates']} sets (seed "
+              f"{res['seed']}), each analysed as the study is (reference {res['reference']}, "
+              "MSER-5, the bootstrap, one joint fit).")
+    else:
+        print(f"Series drawn from one ideal-quadron ensemble (`edwards sample`): "
+              f"N z̄ = {e['quadrons']} quadrons in V_g = {e['grain_area']:.5f} m² "
+              f"(N z̄/V_g = {e['nz_over_vg']:.1f} m⁻², the study's one-curve logistic fit "
+              f"{e['fitted_nz_over_vg']:.1f}), each of the {len(res['points'])} analysed points "
+              f"at the β of that fit (β0 = {e['beta0']:.0f} m⁻² plus its β_rel) and its kept "
+              f"length, taps independent; {res['replicates']} sets (seed {res['seed']}), each "
+              f"analysed as the study is (reference {res['reference']}, MSER-5, the bootstrap, "
+              "one joint fit).")
     print()
     print("| estimator | the study's p | null sets rejected at 5 % | rate (95 % interval) | "
           "the study's p calibrated | z(N z̄/V_g): study; null mean ± sd | "
@@ -966,8 +1058,11 @@ def null_markdown(res):
               f"{pm(v['observed_z_nz_over_vg'], None, 2)}; {pm(v['z_nz_over_vg_mean'], None, 2)}"
               f" ± {pm(v['z_nz_over_vg_sd'], None, 2)} | {ratios} |")
     print()
+    truth = e["fitted_nz_over_vg"] if e.get("kind") == "pooled" else e["nz_over_vg"]
     print("The one-curve quadron fit of all series (finding 6b's N z̄/V_g) on the same null "
-          f"sets, whose N z̄/V_g is {e['nz_over_vg']:.1f} m⁻²:")
+          f"sets, whose N z̄/V_g is {truth:.1f} m⁻²" +
+          (" (the study's fit: a pooled world has no quadron truth)" if e.get("kind") == "pooled"
+           else "") + ":")
     print()
     print("| estimator | null: N z̄/V_g mean (bias) | null: spread; stated error, mean | "
           "null: χ²/dof, mean | the study: N z̄/V_g ± stated; χ²/dof |")
@@ -1736,6 +1831,10 @@ def main():
                    help="further analysed points: every null set is analysed again with each "
                         "as the reference, calibrating the study's p against it; 'all': every "
                         "analysed point, and the minimum p over them calibrated too")
+    n.add_argument("--ensemble", default="quadron", choices=("quadron", "pooled"),
+                   help="what the null sets are drawn from: the ideal-quadron model (edwards "
+                        "sample; default) or the study's own kept taps pooled and reweighted to "
+                        "one density of states")
     n.add_argument("--methods", default=",".join(METHODS), metavar="NAME,...",
                    help="the estimators whose null sets are analysed (default: "
                         f"{','.join(METHODS)})")
@@ -1831,7 +1930,7 @@ def run_null(args, points):
         refs = [x for x in args.references.split(",") if x]
         methods = tuple(x for x in args.methods.split(",") if x)
         res = clean(protocol_null(args.edwards, points, rows, args.min_taps, args.replicates,
-                                  args.seed, tmp, progress, refs, methods))
+                                  args.seed, tmp, progress, refs, methods, args.ensemble))
     if args.json:
         with open(args.json, "w") as out:
             json.dump(res, out, indent=1, allow_nan=False)

@@ -218,6 +218,61 @@ PY
 grep -q '^| kde | smallest p (6 references' "$TMP/null3.md" && grep -q '^| kde | median p | ' "$TMP/null3.md" \
   || fail "no rows of the summaries over references"
 
+# 3c. `--ensemble pooled`: the reweighting against a known density of states — V uniform on
+#     [v0 − Δ, v0 + Δ], 3000 taps drawn at each of β = ±1000 (inverse CDF; βΔ = ±2, so the two
+#     overlap); pooled, its mean V at β = 0 and 600 is the model's v0 − Δ L(βΔ) within 4 standard
+#     errors (σ_V/√N_eff, Kish's N_eff = 1/Σw²: z scatters by 1.0 over 8 seeds), and
+#     draws are pooled taps, the same seed the same file; then a null run on the committed
+#     points: the pooled world's φ̄ at each point's fitted β is the point's own (the reweighting
+#     is the joint logistic fit's: 1e-5, a few % of a standard error at 150 taps).
+python3 - "$SRC/scripts" "$TMP" <<'PY' || fail "the pooled ensemble"
+import math, random, sys
+sys.path.insert(0, sys.argv[1])
+import paper_study as ps
+tmp = sys.argv[2]
+vg, v0, delta, n = 0.1316, 0.16, 0.002, 3000
+def draw(beta, rng):  # inverse CDF of e^(−βv) on [v0 − Δ, v0 + Δ]
+    u = rng.random()
+    lo, hi = v0 - delta, v0 + delta
+    return lo - math.log1p(u * math.expm1(-beta * (hi - lo))) / beta
+rng = random.Random(4)
+taps = {f"b{b}": [vg / draw(b, rng) for _ in range(n)] for b in (-1000.0, 1000.0)}
+e = ps.PooledEnsemble(taps, {"b-1000.0": -1000.0, "b1000.0": 1000.0}, vg)
+for beta in (0.0, 600.0):
+    x = beta * delta
+    lang = 1 / math.tanh(x) - 1 / x if x else 0.0
+    dlang = 1 / x**2 - 1 / math.sinh(x) ** 2 if x else 1 / 3
+    mean, sd = v0 - delta * lang, delta * math.sqrt(dlang)
+    w = e.weights(beta)
+    got = math.fsum(wi * vg / p for wi, p in zip(w, e.phi))
+    z = (got - mean) / (sd / math.sqrt(1 / math.fsum(x * x for x in w)))
+    print(f"pooled at beta {beta:.0f}: mean V z {z:+.2f}")
+    assert abs(z) < 4, (beta, got, mean)
+e.draw(600.0, 500, 9, f"{tmp}/d1.csv")
+e.draw(600.0, 500, 9, f"{tmp}/d2.csv")
+a, b = open(f"{tmp}/d1.csv").read(), open(f"{tmp}/d2.csv").read()
+assert a == b and a.startswith("tap,phi\n"), "the same seed gave another draw"
+pool = set(e.phi)
+drawn = [float(l.split(",")[1]) for l in a.splitlines()[1:]]
+assert len(drawn) == 500 and all(x in pool for x in drawn)
+m = e.mean_phi(600.0)
+sd_phi = math.sqrt(math.fsum(wi * (p - m) ** 2 for wi, p in zip(e.weights(600.0), e.phi)))
+assert abs(math.fsum(drawn) / 500 - m) < 4 * sd_phi / math.sqrt(500)
+PY
+python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 2 --seed 5 \
+  --ensemble pooled --methods kde --json "$TMP/null4.json" --markdown > "$TMP/null4.md" \
+  2>/dev/null || fail "null --ensemble pooled"
+python3 - "$TMP/null4.json" <<'PY' || fail "null --ensemble pooled's result"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["ensemble"]["kind"] == "pooled" and len(r["sets"]) == 2, r["ensemble"]
+for name, p in r["points"].items():
+    assert abs(p["pooled_phi_mean"] - p["phi_mean"]) < 1e-5, (name, p)
+s = r["summary"]["kde"]
+assert s["sets"] + s["failed"] == 2 and s["one_curve"]["truth_nz_over_vg"] == r["ensemble"]["fitted_nz_over_vg"]
+PY
+grep -q "pooled and reweighted to one density of states" "$TMP/null4.md" || fail "pooled markdown"
+
 # 4. Bad input names the field.
 set +e
 python3 "$PS" null "$TMP/study" --edwards "$BIN/edwards" --replicates 0 2> "$TMP/e1"; c1=$?
