@@ -777,11 +777,10 @@ class PooledEnsemble:
         centre = statistics.fmean(v)
         self.dv = [x - centre for x in v]  # centred: e^(−β V) stays in range
         self.beta = {n: betas[n] for n in self.names}
-        counts = {n: len(taps[n]) for n in self.names}
+        self.log_n = {n: math.log(len(taps[n])) for n in self.names}
         f = {n: 0.0 for n in self.names}
         for _ in range(max_iterations):
-            log_d = [self._log_sum([(math.log(counts[j]) + f[j] - self.beta[j] * dv)
-                                    for j in self.names]) for dv in self.dv]
+            log_d = self._log_denominators(f)
             new = {}
             for i in self.names:
                 new[i] = -self._log_sum([-self.beta[i] * dv - ld
@@ -795,8 +794,12 @@ class PooledEnsemble:
         else:
             raise RuntimeError("null --ensemble pooled: the reweighting's free energies did not "
                                f"converge ({change:.2g} after {max_iterations} iterations)")
-        self.log_d = [self._log_sum([(math.log(counts[j]) + f[j] - self.beta[j] * dv)
-                                     for j in self.names]) for dv in self.dv]
+        self.log_d = self._log_denominators(f)
+
+    def _log_denominators(self, f):
+        """ln Σ_j n_j e^(f_j − β_j V_k) for every pooled tap k."""
+        return [self._log_sum([self.log_n[j] + f[j] - self.beta[j] * dv for j in self.names])
+                for dv in self.dv]
 
     @staticmethod
     def _log_sum(xs):
